@@ -1,0 +1,1 @@
+"""The `motorde` command line (installed as the package `motorde_cli`)."""

@@ -1,0 +1,1 @@
+"""Controllers: plain functions of the measured state and the controller's parameters."""

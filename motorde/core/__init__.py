@@ -1,0 +1,1 @@
+"""Contracts shared by every part of motorde: problems, populations, seeding and config errors."""

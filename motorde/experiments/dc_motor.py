@@ -1,0 +1,308 @@
+"""The DC-motor closed loop of Algorithm 1 and its experiment family.
+
+Sampling: t_k = k dt, k = 0..n (n = t_f / dt). At step k the plant moves from x_k to
+x_{k+1} under u_k (Algorithm 1 line 3); while t_k < dw the input is u_initial (line 5);
+afterwards a window problem is solved and u_{k+1} is computed (lines 7-30).
+
+``controller.timing`` (reading note 0):
+  current: the window ends at t_{k+1} and u_{k+1} uses x_{k+1}, the newest measurement;
+  delayed: Algorithm 1 read literally, the window ends at t_k and u_{k+1} uses x_k.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from motorde.controllers.inverse_dynamics import (ACCELERATION_ESTIMATES, KD, KP, P1P6_SIGNS, W_REF,
+                                                  acceleration_estimate, control)
+from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
+from motorde.experiments.online import OnlineSettings, solve_window
+from motorde.experiments.schema import REQUIRED, Field
+from motorde.optimisers.de_variants import BOUNDS_HANDLING, VARIANTS
+from motorde.optimisers.mde import DESettings, mde_optimise
+from motorde.optimisers.selection import SURVIVAL, TIE_RULES
+from motorde.plants.dc_motor import euler_step, true_parameters
+from motorde.problems.dc_window import QUADRATURES, ControlContext, DCWindowProblem, WindowData, filtered
+
+FILTERS = ("ema", "two_tap", "none")
+ONLINE_ALGORITHMS = ("mde", "oracle")  # extended by registry (nsga2, pso)
+
+
+def _vec(n: int, doc: str, default) -> Field:
+    return Field(list, default, doc, item=Field(float, 0.0), length=n)
+
+
+def _positive(doc: str, default: float) -> Field:
+    return Field(float, default, doc, low=0.0, low_open=True)
+
+
+def _variant_entry_check(v) -> str | None:
+    if not isinstance(v, dict):
+        return "a mapping with keys name, F, K"
+    unknown = set(v) - {"name", "F", "K"}
+    if unknown:
+        return f"variant keys name, F, K (unknown: {', '.join(sorted(map(str, unknown)))})"
+    if v.get("name") not in VARIANTS:
+        return "variant name one of " + ", ".join(VARIANTS)
+    for key in ("F", "K"):
+        val = v.get(key, 0.0 if key == "K" else None)
+        if not isinstance(val, (int, float)) or isinstance(val, bool) or not (0.0 < val <= 2.0 or (key == "K" and val == 0.0)):
+            return f"{key} a number in (0, 2]"
+    return None
+
+
+SCHEMA = {
+    "plant": {
+        "dt": _positive("Sampling and Euler step Delta t (s), Sec. IV.", 0.005),
+        "t_final": _positive("Simulated time t_f (s), Sec. IV.", 3.0),
+        "x0": _vec(3, "Initial state x(0) = [q, dq, i], eq. (20).", [0.0, 0.0, 0.0]),
+        "u_initial": Field(float, 20.0, "Input applied while t < dw (V), Algorithm 1 line 5."),
+        "drift": Field(float, 0.1, "Relative amplitude of the sinusoidal drifts of Table 1.", low=0.0, high=0.9),
+        "load": Field(float, 0.05, "Load torque tau_L on the load window (N m), Table 1."),
+        "load_window": _vec(2, "Interval [t_on, t_off] of the load step (s).", [1.0, 2.0]),
+        "clip_u": Field(bool, False, "Plant saturates u to [u_min, u_max] (reading note 3). With true, bound "
+                        "violations are zero by construction."),
+        "noise_std": _vec(3, "Std of Gaussian noise on the measured [q, dq, i] (beyond the paper; 0 = off).",
+                          [0.0, 0.0, 0.0]),
+    },
+    "controller": {
+        "kp": Field(float, KP, "Proportional gain k_p, eq. (2)."),
+        "kd": Field(float, KD, "Derivative gain k_d, eq. (2)."),
+        "w_ref": Field(float, W_REF, "Velocity reference w_r (rad/s)."),
+        "p1p6_sign": Field(str, "derived", "Sign of the pb1*pb6 term of eq. (2) (reading note 2): derived "
+                           "from eq. (1) (-) or as printed (+).", choices=tuple(P1P6_SIGNS)),
+        "acceleration": Field(str, "model", "Estimate of dx2/dt in de (reading note 2).",
+                              choices=ACCELERATION_ESTIMATES),
+        "timing": Field(str, "current", "Which measurement u(t+dt) is computed from (reading note 0).",
+                        choices=("current", "delayed")),
+        "u_min": Field(float, 0.0, "Lower bound u_MIN of g2 (V), reading note 3."),
+        "u_max": Field(float, 36.0, "Upper bound u_MAX of g1 (V), reading note 3."),
+    },
+    "window": {
+        "dw": _positive("Window length Delta w (s); a whole multiple of dt.", 0.05),
+        "quadrature": Field(str, "rectangle", "Discretisation of the J1/J2 integrals (reading note 9).",
+                            choices=QUADRATURES),
+        "constraint_u": Field(str, "applied", "Which u enters g1/g2: the one applied after the filter of "
+                              "eq. (28) or the raw candidate's (reading note 3).", choices=("applied", "raw")),
+    },
+    "bounds": {
+        "p_min": _vec(6, "Lower design bounds p_MIN, Sec. IV.", [0.0, 0.0, 0.0, 0.0, 0.0, -150.0]),
+        "p_max": _vec(6, "Upper design bounds p_MAX, Sec. IV.", [2.0, 1200.0, 5.0, 100.0, 10.0, 150.0]),
+    },
+    "optimiser": {
+        "NP": Field(int, 25, "Population size NP, Sec. IV.", low=5, high=10000),
+        "G_max": Field(int, 50, "Generations per window G_Max, Sec. IV.", low=1, high=100000),
+        "CR": Field(float, 0.8, "Crossover rate CR, Sec. IV.", low=0.0, high=1.0),
+        "ranking": Field(str, "lp", "Definition of 'best' and of rand/2/dir's order (reading note 10).",
+                         choices=("lp", "j1")),
+        "tie_rule": Field(str, "coin", "Feasible non-dominated pair in Algorithm 2.", choices=TIE_RULES),
+        "survival": Field(str, "pareto", "Survival criterion between feasible parent and child (reading "
+                          "note 12: the Table 4 caption's 'j1').", choices=SURVIVAL),
+        "bounds_handling": Field(str, "constraint", "How trial vectors outside the box are treated (note 5).",
+                                 choices=BOUNDS_HANDLING),
+        "violation_measure": Field(str, "count", "Algorithm 2 line 14: number of violated constraints "
+                                   "or normalised magnitude (note 4).", choices=("count", "magnitude")),
+        "current_to_rand_bin_base": Field(str, "r3", "Attraction vector of current-to-rand/1/bin: x_r3, or "
+                                          "x_best as typeset in eq. (26) (note 10).", choices=("r3", "best")),
+    },
+    "memory": {
+        "enabled": Field(bool, True, "External memory of non-dominated solutions (Exp 1: on; Exp 2-3: off)."),
+        "reevaluate": Field(bool, True, "Re-evaluate the memory on each new window (reading note 6)."),
+        "seed_fraction": Field(float, 0.5, "At most this fraction of NP comes from the memory.", low=0.0, high=1.0),
+        "seed_previous": Field(str, "filtered", "Without memory members, which previous p_bar seeds the "
+                               "population: the filtered (applied) or the raw choice (note 8).",
+                               choices=("filtered", "raw")),
+    },
+    "decision": {
+        "rule": Field(str, "lp", "Decision maker: L_p compromise (eq. 27) or lowest J1 (Exp 3).",
+                      choices=("lp", "min_j1")),
+        "set": Field(str, "archive", "Set the choice is made from when the memory is on (note 7/12).",
+                     choices=("archive", "population")),
+        "weights": _vec(2, "L_p weights w = (w1, w2), Sec. III.B.3.", [0.8, 0.2]),
+        "eta": Field(float, 2.0, "L_p exponent eta.", low=1.0),
+    },
+    "filter": {
+        "kind": Field(str, "ema", "Reading of eq. (28) (note 8): ema y = a x + (1-a) y_prev; two_tap "
+                      "y = a x_k + (1-a) x_(k-1); none.", choices=FILTERS),
+        "alpha": Field(float, 0.5, "Smoothing factor alpha.", low=0.0, high=1.0, low_open=True),
+        "init": Field(str, "first", "Filter state at the first window: the first choice, or p_bar = 0 of "
+                      "Algorithm 1 line 1.", choices=("first", "zero")),
+    },
+    "metrics": {
+        "t_start": Field(float, 0.1, "Errors are averaged over t in [t_start, t_f] (Sec. IV).", low=0.0),
+        "diverge_abs_error": _positive("A run has diverged when |w_r - x2| exceeds this (rad/s) or a state "
+                                       "is not finite.", 1000.0),
+    },
+}
+
+
+@dataclass
+class ClosedLoopResult:
+    row: dict
+    arrays: dict
+
+
+def _de_settings(cfg: dict, variant: dict) -> DESettings:
+    o = cfg["optimiser"]
+    return DESettings(variant=variant["name"], F=float(variant["F"]), K=float(variant.get("K", 0.0)),
+                      CR=o["CR"], NP=o["NP"], G_max=o["G_max"], ranking=o["ranking"],
+                      lp_weights=tuple(cfg["decision"]["weights"]), lp_eta=cfg["decision"]["eta"],
+                      tie_rule=o["tie_rule"], survival=o["survival"], bounds_handling=o["bounds_handling"],
+                      violation_measure=o["violation_measure"],
+                      current_to_rand_bin_base=o["current_to_rand_bin_base"])
+
+
+def make_optimiser(algorithm: str, cfg: dict, variant: dict | None):
+    """A callable ``(problem, pop, archive, rng) -> (pop, archive)`` for one window."""
+    if algorithm == "mde":
+        s = _de_settings(cfg, variant)
+        return lambda problem, pop, archive, rng: mde_optimise(problem, pop, archive, rng, s)
+    from motorde.optimisers import registry  # NSGA-II / PSO live beside the DE
+    return registry.online_optimiser(algorithm, cfg, (variant or {}).get("params", {}))
+
+
+def _apply_filter(kind: str, alpha: float, raw: np.ndarray, prev_applied: np.ndarray,
+                  prev_raw: np.ndarray) -> np.ndarray:
+    if kind == "ema":
+        return alpha * raw + (1.0 - alpha) * prev_applied
+    if kind == "two_tap":
+        return alpha * raw + (1.0 - alpha) * prev_raw
+    return raw
+
+
+def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base_seed: int) -> ClosedLoopResult:
+    """Simulate Algorithm 1 for one run. ``cfg`` is the resolved family config."""
+    t0 = time.perf_counter()
+    pl, ct, wn, fl, mm, dc = (cfg[k] for k in ("plant", "controller", "window", "filter", "memory", "decision"))
+    dt = pl["dt"]
+    n = int(round(pl["t_final"] / dt))
+    nw = int(round(wn["dw"] / dt))
+    rng = run_generator(base_seed, seed, STREAM_OPTIMISER)
+    noise_rng = run_generator(base_seed, seed, STREAM_NOISE)
+    noise_std = np.asarray(pl["noise_std"], float)
+    p_min, p_max = np.asarray(cfg["bounds"]["p_min"]), np.asarray(cfg["bounds"]["p_max"])
+    sign = P1P6_SIGNS[ct["p1p6_sign"]]
+    u_lo, u_hi = ct["u_min"], ct["u_max"]
+    lw = tuple(pl["load_window"])
+
+    t = np.arange(n + 1) * dt
+    p_true = true_parameters(t, pl["drift"], pl["load"], lw)          # (n+1, 6)
+    x = np.full((n + 1, 3), np.nan)                                    # true states
+    y = np.full((n + 1, 3), np.nan)                                    # measured states
+    u = np.full(n + 1, np.nan)                                         # commanded input
+    p_applied = np.zeros((n + 1, 6))
+    p_raw = np.zeros((n + 1, 6))
+    n_win = max(n - nw, 0)
+    win = {k: np.full(n_win, np.nan) for k in ("J1", "J2", "n_front", "n_feasible", "chosen_feasible")}
+    x[0] = pl["x0"]
+    y[0] = x[0] + noise_std * noise_rng.standard_normal(3)
+    u[0] = pl["u_initial"]
+
+    online = OnlineSettings(NP=cfg["optimiser"]["NP"], memory=mm["enabled"], reevaluate=mm["reevaluate"],
+                            seed_fraction=mm["seed_fraction"], decision_rule=dc["rule"], decision_set=dc["set"],
+                            weights=tuple(dc["weights"]), eta=dc["eta"],
+                            violation_measure=cfg["optimiser"]["violation_measure"])
+    optimise = None if algorithm == "oracle" else make_optimiser(algorithm, cfg, variant)
+    memory = None
+    front_X = np.empty((0, 6))
+    front_J = np.empty((0, 2))
+    n_eval = 0
+    diverged = False
+    filter_started = fl["init"] == "zero"
+    for k in range(n):
+        u_plant = np.clip(u[k], u_lo, u_hi) if pl["clip_u"] else u[k]
+        x[k + 1] = euler_step(x[k], u_plant, p_true[k], dt)
+        y[k + 1] = x[k + 1] + noise_std * noise_rng.standard_normal(3)
+        err = ct["w_ref"] - x[k + 1, 1]
+        if not (np.isfinite(x[k + 1]).all() and abs(err) <= cfg["metrics"]["diverge_abs_error"]):
+            diverged = True
+            break
+        if k < nw:
+            u[k + 1] = pl["u_initial"]
+            continue
+        end = k + 1 if ct["timing"] == "current" else k
+        start = end - nw
+        y_ctrl = y[end]
+        if algorithm == "oracle":
+            p_applied[k + 1] = p_raw[k + 1] = p_true[k + 1]
+        else:
+            prev_applied, prev_raw = p_applied[k], p_raw[k]
+            use_filter = fl["kind"] != "none" and filter_started
+            p_prev = (prev_applied if fl["kind"] == "ema" else prev_raw) if use_filter else None
+            ctx = ControlContext(x=y_ctrl, x2_prev=y[end - 1, 1], p_true=p_true[end],
+                                 p_prev=p_prev if wn["constraint_u"] == "applied" else None,
+                                 alpha=fl["alpha"], kp=ct["kp"], kd=ct["kd"], w_ref=ct["w_ref"],
+                                 p1p6_sign=sign, acceleration=ct["acceleration"], dt=dt)
+            window = WindowData(y[start].copy(), u[start:end].copy(), y[start + 1:end + 1].copy(), dt)
+            problem = DCWindowProblem(window, ctx, p_min, p_max, u_lo, u_hi, wn["quadrature"])
+            previous = prev_applied if mm["seed_previous"] == "filtered" else prev_raw
+            out = solve_window(problem, optimise, memory, previous, rng, online)
+            memory = out.memory
+            n_eval += problem.n_evaluations
+            i = k - nw
+            win["J1"][i], win["J2"][i] = out.chosen_J
+            win["n_front"][i] = len(out.front)
+            win["n_feasible"][i] = out.n_feasible
+            win["chosen_feasible"][i] = out.chosen_feasible
+            front_X, front_J = out.front.X, out.front.J
+            p_raw[k + 1] = out.chosen
+            if use_filter:
+                p_applied[k + 1] = _apply_filter(fl["kind"], fl["alpha"], out.chosen, prev_applied, prev_raw)
+            else:
+                p_applied[k + 1] = out.chosen
+            filter_started = True
+        pa = p_applied[k + 1][None, :]
+        acc = acceleration_estimate(ct["acceleration"], y_ctrl, pa, x2_prev=y[end - 1, 1], dt=dt,
+                                    p_true=p_true[end])
+        u[k + 1] = control(y_ctrl, pa, acc, kp=ct["kp"], kd=ct["kd"], w_ref=ct["w_ref"], p1p6_sign=sign)[0]
+        if not np.isfinite(u[k + 1]):
+            diverged = True
+            break
+
+    k0 = int(np.ceil(cfg["metrics"]["t_start"] / dt - 1e-9))
+    abs_err = np.abs(ct["w_ref"] - x[k0:, 1])
+    if diverged:
+        mean_e = max_e = std_e = float("inf")
+    else:
+        mean_e, max_e, std_e = float(abs_err.mean()), float(abs_err.max()), float(abs_err.std())
+    uk = u[nw + 1:][np.isfinite(u[nw + 1:])]
+    row = {
+        "mean_abs_error": mean_e,
+        "max_abs_error": max_e,
+        "std_abs_error": std_e,
+        "n_error_samples": int(abs_err.size),
+        "mean_nds": float(np.nanmean(win["n_front"])) if algorithm != "oracle" and n_win else float("nan"),
+        "u_min": float(uk.min()) if uk.size else float("nan"),
+        "u_max": float(uk.max()) if uk.size else float("nan"),
+        "u_violations": int(((uk > u_hi) | (uk < u_lo)).sum()),
+        "infeasible_choices": int(np.nansum(1.0 - win["chosen_feasible"])) if algorithm != "oracle" else 0,
+        "diverged": bool(diverged),
+        "n_evaluations": int(n_eval),
+        "wall_seconds": time.perf_counter() - t0,
+    }
+    arrays = {"t": t, "x": x, "y": y, "u": u, "p_applied": p_applied, "p_raw": p_raw, "p_true": p_true,
+              "window_t": t[nw + 1: n + 1] if n_win else np.empty(0),
+              "front_X": front_X, "front_J": front_J, **{f"window_{k}": v for k, v in win.items()}}
+    return ClosedLoopResult(row, arrays)
+
+
+# --- family interface used by the runner ------------------------------------------------------
+
+def check(cfg: dict) -> None:
+    """Cross-field checks beyond single keys; raises ConfigError."""
+    from motorde.core.errors import ConfigError
+    pl, wn = cfg["plant"], cfg["window"]
+    ratio = wn["dw"] / pl["dt"]
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ConfigError("window.dw", wn["dw"], f"a whole multiple of plant.dt = {pl['dt']:g}")
+    if pl["t_final"] <= wn["dw"]:
+        raise ConfigError("plant.t_final", pl["t_final"], f"a value greater than window.dw = {wn['dw']:g}")
+    ct = cfg["controller"]
+    if ct["u_min"] >= ct["u_max"]:
+        raise ConfigError("controller.u_min", ct["u_min"], f"a value below controller.u_max = {ct['u_max']:g}")
+    lo, hi = cfg["bounds"]["p_min"], cfg["bounds"]["p_max"]
+    for j, (a, b) in enumerate(zip(lo, hi)):
+        if a >= b:
+            raise ConfigError(f"bounds.p_min[{j}]", a, f"a value below bounds.p_max[{j}] = {b:g}")

@@ -1,0 +1,86 @@
+"""The DC-motor paper's experiments (Exp 1-4) as a runner family."""
+from __future__ import annotations
+
+from motorde.core.errors import ConfigError
+from motorde.experiments import dc_motor
+from motorde.experiments.schema import resolve
+from motorde.optimisers import registry
+from motorde.optimisers.de_variants import VARIANTS, min_population
+
+SCHEMA = dc_motor.SCHEMA
+BUILTIN = ("mde", "oracle")
+
+
+def algorithm_names() -> tuple[str, ...]:
+    return BUILTIN + tuple(registry.ONLINE_OPTIMISERS)
+
+
+def resolve_algorithms(entries: list) -> list[dict]:
+    """Validate ``algorithms:``; each entry -> {name, variants: [{name, F, K}], params}."""
+    names = algorithm_names()
+    if not entries:
+        raise ConfigError("algorithms", entries, "a non-empty list of {name: " + "|".join(names) + ", ...}")
+    out = []
+    for i, entry in enumerate(entries):
+        path = f"algorithms[{i}]"
+        if isinstance(entry, str):
+            entry = {"name": entry}
+        if not isinstance(entry, dict):
+            raise ConfigError(path, entry, "a mapping with key name")
+        name = entry.get("name")
+        if name not in names:
+            raise ConfigError(f"{path}.name", name, "one of " + ", ".join(names))
+        unknown = set(entry) - {"name", "variants", "params"}
+        if unknown:
+            raise ConfigError(f"{path}.{sorted(map(str, unknown))[0]}", "(unknown key)", "valid keys: name, variants, params")
+        if name == "mde":
+            variants = entry.get("variants")
+            if not isinstance(variants, list) or not variants:
+                raise ConfigError(f"{path}.variants", variants, "a non-empty list of {name, F, K}")
+            resolved = []
+            for j, v in enumerate(variants):
+                problem = dc_motor._variant_entry_check(v)
+                if problem:
+                    bad = v.get("name") if isinstance(v, dict) and v.get("name") not in VARIANTS else v
+                    raise ConfigError(f"{path}.variants[{j}]", bad, problem)
+                resolved.append({"name": v["name"], "F": float(v["F"]), "K": float(v.get("K", 0.0))})
+            seen = [v["name"] for v in resolved]
+            if len(set(seen)) != len(seen):
+                raise ConfigError(f"{path}.variants", seen, "each variant at most once")
+            out.append({"name": name, "variants": resolved, "params": {}})
+        else:
+            if "variants" in entry:
+                raise ConfigError(f"{path}.variants", entry["variants"], f"no variants for algorithm {name}")
+            params = entry.get("params", {})
+            if name in registry.ONLINE_OPTIMISERS:
+                params = resolve(registry.ONLINE_OPTIMISERS[name][1], params, f"{path}.params")
+            elif params:
+                raise ConfigError(f"{path}.params", params, f"no params for algorithm {name}")
+            out.append({"name": name, "variants": [{"name": name}], "params": params})
+    return out
+
+
+def check(cfg: dict) -> None:
+    dc_motor.check(cfg)
+    NP = cfg["optimiser"]["NP"]
+    for a, entry in enumerate(cfg["algorithms"]):
+        if entry["name"] != "mde":
+            continue
+        for j, v in enumerate(entry["variants"]):
+            need = min_population(v["name"])
+            if NP < need:
+                raise ConfigError("optimiser.NP", NP, f"at least {need} for variant {v['name']} "
+                                  f"(algorithms[{a}].variants[{j}])")
+
+
+def deterministic(cfg: dict, algorithm: str) -> bool:
+    """The oracle uses no random numbers unless measurement noise is on."""
+    return algorithm == "oracle" and not any(cfg["plant"]["noise_std"])
+
+
+def execute(cfg: dict, algorithm: dict, variant: dict, seed: int) -> tuple[dict, dict]:
+    merged = dict(variant)
+    if algorithm["params"]:
+        merged = {**variant, "params": algorithm["params"]}
+    res = dc_motor.closed_loop(cfg, algorithm["name"], merged, seed, cfg["base_seed"])
+    return res.row, res.arrays

@@ -1,0 +1,1 @@
+"""Optimisers: DE variants, selection, archive, decision making, and assembled algorithms."""

@@ -1,0 +1,164 @@
+"""The nine mutation/crossover operators of eq. (26), looked up by name.
+
+Each operator is a small vectorised function over the ``(NP, D)`` population. Random
+choices (distinct indices, crossover masks) are drawn separately so that the algebra can be
+tested on hand-computed vectors.
+
+Index convention (paper notation): r1 is the base vector, r2 and r3 the difference
+vectors; all distinct and different from the current index i.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+CROSSOVERS = ("bin", "exp", "none")
+
+
+def distinct_indices(n_pop: int, k: int, rng: np.random.Generator) -> np.ndarray:
+    """(NP, k) indices, distinct within each row and different from the row index."""
+    if k > n_pop - 1:
+        raise ValueError(f"need NP >= {k + 1} for {k} distinct indices, got NP = {n_pop}")
+    keys = rng.random((n_pop, n_pop))
+    np.fill_diagonal(keys, np.inf)
+    return np.argsort(keys, axis=1, kind="stable")[:, :k]
+
+
+def binomial_mask(n_pop: int, dim: int, CR: float, rng: np.random.Generator) -> np.ndarray:
+    """(NP, D) bool: rand_j < CR or j = j_rand (one guaranteed mutant component)."""
+    mask = rng.random((n_pop, dim)) < CR
+    j_rand = rng.integers(dim, size=n_pop)
+    mask[np.arange(n_pop), j_rand] = True
+    return mask
+
+
+def exponential_mask(n_pop: int, dim: int, CR: float, rng: np.random.Generator) -> np.ndarray:
+    """(NP, D) bool, Storn & Price exponential crossover.
+
+    From a random start n, L consecutive components (mod D) come from the mutant, where
+    L = 1 + the number of consecutive rand < CR successes, capped at D.
+    """
+    start = rng.integers(dim, size=n_pop)
+    runs = rng.random((n_pop, dim - 1)) < CR
+    length = 1 + np.cumprod(runs, axis=1).sum(axis=1)
+    offset = (np.arange(dim)[None, :] - start[:, None]) % dim
+    return offset < length[:, None]
+
+
+# --- mutations: (X, R, best, order, F, K) -> V, all (NP, D) -----------------------------
+
+def _rand_1(X, R, best, order, F, K):
+    return X[R[:, 0]] + F * (X[R[:, 1]] - X[R[:, 2]])
+
+
+def _best_1(X, R, best, order, F, K):
+    return best[None, :] + F * (X[R[:, 0]] - X[R[:, 1]])
+
+
+def _current_to_rand_1(X, R, best, order, F, K):
+    # u = x_i + K (x_r3 - x_i) + F (x_r1 - x_r2)
+    return X + K * (X[R[:, 2]] - X) + F * (X[R[:, 0]] - X[R[:, 1]])
+
+
+def _current_to_best_1(X, R, best, order, F, K):
+    # u = x_i + K (x_best - x_i) + F (x_r1 - x_r2)
+    return X + K * (best[None, :] - X) + F * (X[R[:, 0]] - X[R[:, 1]])
+
+
+def _rand_2_dir(X, R, best, order, F, K):
+    # u = w1 + F/2 (w1 - w2 + w3 - w4) with f(w1) < f(w2), f(w3) < f(w4); ``order`` is the
+    # rank position (0 = best) of each member.
+    a, b, c, d = (R[:, k] for k in range(4))
+    swap1 = order[b] < order[a]
+    w1, w2 = np.where(swap1, b, a), np.where(swap1, a, b)
+    swap2 = order[d] < order[c]
+    w3, w4 = np.where(swap2, d, c), np.where(swap2, c, d)
+    return X[w1] + 0.5 * F * (X[w1] - X[w2] + X[w3] - X[w4])
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A DE variant: how many random indices it draws, its mutation and its crossover."""
+
+    name: str
+    n_indices: int
+    mutate: Callable
+    crossover: str
+    uses_best: bool
+    uses_K: bool
+    uses_order: bool = False
+
+
+VARIANTS: dict[str, Variant] = {
+    "rand/1/bin": Variant("rand/1/bin", 3, _rand_1, "bin", False, False),
+    "best/1/bin": Variant("best/1/bin", 2, _best_1, "bin", True, False),
+    "rand/1/exp": Variant("rand/1/exp", 3, _rand_1, "exp", False, False),
+    "best/1/exp": Variant("best/1/exp", 2, _best_1, "exp", True, False),
+    "current-to-best/1/bin": Variant("current-to-best/1/bin", 2, _current_to_best_1, "bin", True, True),
+    "current-to-rand/1/bin": Variant("current-to-rand/1/bin", 3, _current_to_rand_1, "bin", False, True),
+    "current-to-best/1": Variant("current-to-best/1", 2, _current_to_best_1, "none", True, True),
+    "current-to-rand/1": Variant("current-to-rand/1", 3, _current_to_rand_1, "none", False, True),
+    "rand/2/dir": Variant("rand/2/dir", 4, _rand_2_dir, "none", False, False, uses_order=True),
+}
+
+# Eq. (26) typesets current-to-rand/1/bin with x_best (reading note 10); "printed" keeps it.
+_PRINTED_CTR_BIN = Variant("current-to-rand/1/bin", 2, _current_to_best_1, "bin", True, True)
+
+
+def get_variant(name: str, current_to_rand_bin_base: str = "r3") -> Variant:
+    if name not in VARIANTS:
+        raise ValueError(f"unknown DE variant {name!r}: allowed {', '.join(VARIANTS)}")
+    if name == "current-to-rand/1/bin" and current_to_rand_bin_base == "best":
+        return _PRINTED_CTR_BIN
+    return VARIANTS[name]
+
+
+def min_population(name: str) -> int:
+    """Smallest NP for which ``name`` can draw its distinct indices (plus the current one)."""
+    return VARIANTS[name].n_indices + 1
+
+
+def trial_vectors(variant: Variant, X: np.ndarray, order: np.ndarray, F: float, K: float, CR: float,
+                  rng: np.random.Generator) -> np.ndarray:
+    """Mutation plus crossover for the whole population: U (NP, D).
+
+    order: (NP,) rank position of each member (0 = best) under the configured ranking.
+    """
+    n_pop, dim = X.shape
+    R = distinct_indices(n_pop, variant.n_indices, rng)
+    best = X[int(np.argmin(order))]
+    V = variant.mutate(X, R, best, order, F, K)
+    if variant.crossover == "bin":
+        return np.where(binomial_mask(n_pop, dim, CR, rng), V, X)
+    if variant.crossover == "exp":
+        return np.where(exponential_mask(n_pop, dim, CR, rng), V, X)
+    return V
+
+
+BOUNDS_HANDLING = ("constraint", "clip", "reflect", "resample")
+
+
+def repair(U: np.ndarray, lower: np.ndarray, upper: np.ndarray, mode: str,
+           rng: np.random.Generator) -> np.ndarray:
+    """Apply the bound handling of reading note 5 to trial vectors U (NP, D).
+
+    constraint: leave U as is; g3/g4 count the excursion as a violation (Algorithm 2 sums
+    k = 1..4, which only makes sense if the bound constraints can be violated).
+    clip: project onto the box. reflect: mirror once about the violated bound, then clip.
+    resample: redraw violated components uniformly in the box.
+    """
+    if mode == "constraint":
+        return U
+    if mode == "clip":
+        return np.clip(U, lower, upper)
+    if mode == "reflect":
+        R = np.where(U < lower, 2 * lower - U, U)
+        R = np.where(R > upper, 2 * upper - R, R)
+        return np.clip(R, lower, upper)
+    if mode == "resample":
+        fresh = lower + rng.random(U.shape) * (upper - lower)
+        out = (U < lower) | (U > upper)
+        return np.where(out, fresh, U)
+    raise ValueError(f"bounds handling {mode!r}: allowed {BOUNDS_HANDLING}")

@@ -1,0 +1,60 @@
+"""MDE-IIP-NDSM's inner loop (Algorithm 1 lines 15-27) for one window.
+
+The induced initial population and the choice of the compromise are done by the on-line
+loop (:mod:`motorde.experiments.online`), so that the same loop can drive NSGA-II and PSO.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from motorde.core.problem import Population, Problem, evaluate_population
+from motorde.optimisers.archive import update_archive
+from motorde.optimisers.de_variants import get_variant, repair, trial_vectors
+from motorde.optimisers.decision import rank_positions
+from motorde.optimisers.selection import child_survives, merge
+
+
+@dataclass(frozen=True)
+class DESettings:
+    """Parameters of one DE variant run.
+
+    NP, G_max, CR: population size, generations, crossover rate (Table 2 / Sec. IV);
+    F, K: scale and combination factors (Table 2); ranking: how "best" and rand/2/dir's
+    order are defined (reading note 10); the rest select readings of notes 4, 5 and 10.
+    """
+
+    variant: str
+    F: float
+    K: float
+    CR: float
+    NP: int
+    G_max: int
+    ranking: str = "lp"
+    lp_weights: tuple[float, float] = (0.8, 0.2)
+    lp_eta: float = 2.0
+    tie_rule: str = "coin"
+    survival: str = "pareto"
+    bounds_handling: str = "constraint"
+    violation_measure: str = "count"
+    current_to_rand_bin_base: str = "r3"
+
+
+def mde_optimise(problem: Problem, pop: Population, archive: Population | None,
+                 rng: np.random.Generator, s: DESettings) -> tuple[Population, Population | None]:
+    """Run G_max generations of DE from ``pop``; update ``archive`` (None: no memory) each one."""
+    variant = get_variant(s.variant, s.current_to_rand_bin_base)
+    weights = np.asarray(s.lp_weights)
+    need_order = variant.uses_best or variant.uses_order
+    order = np.zeros(len(pop), dtype=int)
+    for _ in range(s.G_max):
+        if need_order:
+            order = rank_positions(pop, s.ranking, weights, s.lp_eta)
+        U = trial_vectors(variant, pop.X, order, s.F, s.K, s.CR, rng)
+        U = repair(U, problem.lower, problem.upper, s.bounds_handling, rng)
+        child = evaluate_population(problem, U, s.violation_measure)
+        pop = merge(pop, child, child_survives(pop, child, rng, s.tie_rule, s.survival))
+        if archive is not None:
+            archive = update_archive(archive, pop)
+    return pop, archive

@@ -1,0 +1,1 @@
+"""Optimisation problems: objectives, constraints and sensitivities."""

@@ -1,0 +1,176 @@
+"""The on-line window problem of the DC-motor paper (Section II.C-E).
+
+At each control step the controller parameters p_bar are re-estimated on the last
+``n = dw / dt`` samples: the estimated model (eq. 1 with p_bar, "estimated dynamics",
+Definition 2) starts from the *measured* state at the window start and is driven by the
+*recorded* inputs, both integrated by explicit Euler like the plant (Algorithm 1 line 13).
+
+Objectives (eq. 3), with e_bar = x - x_bar (3 states):
+    J1 = integral of e_bar^T e_bar dt                         (modelled error)
+    J2 = integral of (dJ1/dp_bar)^T (dJ1/dp_bar) dt            (its sensitivity)
+    dJ1/dp_bar_i = -2 sum_j e_bar_j s^i_j                      (eq. 4, instantaneous)
+The state sensitivities s^i_j = d x_bar_j / d p_bar_i follow eqs. (7)-(12), zero initial
+conditions, integrated by the same Euler map, so they are the exact derivatives of the
+discretised model.
+
+Constraints (eqs. 15-18): g1 = u - u_max, g2 = u_min - u for the control the candidate
+would produce at the next step, g3 = p_bar - p_max, g4 = p_min - p_bar.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from motorde.controllers.inverse_dynamics import acceleration_estimate, control
+from motorde.core.problem import Evaluation
+
+QUADRATURES = ("rectangle", "trapezoid")
+N_STATE = 3
+N_PARAM = 6
+
+
+@dataclass
+class WindowData:
+    """Recorded data of one window.
+
+    x_start: (3,) measured state at the window start t_m = t_n - dw.
+    u: (n,) inputs applied on each of the n steps.
+    x_meas: (n, 3) measured states at the end of each step (t_m + dt ... t_n).
+    """
+
+    x_start: np.ndarray
+    u: np.ndarray
+    x_meas: np.ndarray
+    dt: float
+
+
+@dataclass
+class ControlContext:
+    """What g1/g2 need to predict the control a candidate would produce.
+
+    x: (3,) state the next control is computed from; x2_prev: previous measured speed
+    (for the backward-difference acceleration); p_true: (6,) true p (only for the "plant"
+    acceleration); p_prev: (6,) previous value the filter blends with (None: no filter).
+    """
+
+    x: np.ndarray
+    x2_prev: float
+    p_true: np.ndarray
+    p_prev: np.ndarray | None
+    alpha: float
+    kp: float
+    kd: float
+    w_ref: float
+    p1p6_sign: float
+    acceleration: str
+    dt: float
+
+
+def simulate_window(P: np.ndarray, w: WindowData) -> tuple[np.ndarray, np.ndarray]:
+    """Euler-integrate the estimated model and its sensitivities for every row of ``P``.
+
+    P: (N, 6). Returns x_bar (N, n+1, 3) and S (N, n+1, 6, 3) with S[:, k, i, j] = s^i_j.
+    """
+    N, n = P.shape[0], w.u.shape[0]
+    xb = np.empty((N, n + 1, 3))
+    S = np.zeros((N, n + 1, 6, 3))
+    xb[:, 0] = w.x_start
+    p1, p2, p3, p4, p5, p6 = (P[:, k] for k in range(6))
+    dt = w.dt
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(n):  # n = 10 steps; the population stays vectorised
+            x = xb[:, k]
+            s = S[:, k]
+            u = w.u[k]
+            xb[:, k + 1, 0] = x[:, 0] + dt * x[:, 1]
+            xb[:, k + 1, 1] = x[:, 1] + dt * (-p1 * x[:, 1] + p2 * x[:, 2] - p6)
+            xb[:, k + 1, 2] = x[:, 2] + dt * (-p3 * x[:, 1] - p4 * x[:, 2] + p5 * u)
+            ds = np.empty_like(s)
+            ds[:, :, 0] = s[:, :, 1]
+            ds[:, :, 1] = -p1[:, None] * s[:, :, 1] + p2[:, None] * s[:, :, 2]
+            ds[:, :, 2] = -p3[:, None] * s[:, :, 1] - p4[:, None] * s[:, :, 2]
+            ds[:, 0, 1] -= x[:, 1]   # eq. (7):  d f2 / d p1 = -x2
+            ds[:, 1, 1] += x[:, 2]   # eq. (8):  d f2 / d p2 = +x3
+            ds[:, 2, 2] -= x[:, 1]   # eq. (9):  d f3 / d p3 = -x2
+            ds[:, 3, 2] -= x[:, 2]   # eq. (10): d f3 / d p4 = -x3
+            ds[:, 4, 2] += u         # eq. (11): d f3 / d p5 = +u
+            ds[:, 5, 1] -= 1.0       # eq. (12): d f2 / d p6 = -1
+            S[:, k + 1] = s + dt * ds
+    return xb, S
+
+
+def quadrature_weights(n: int, dt: float, rule: str) -> np.ndarray:
+    """Weights (n+1,) over the samples t_m..t_n. e_bar(t_m) = 0 by construction."""
+    w = np.full(n + 1, dt)
+    if rule == "rectangle":  # right-endpoint rule: every measured sample counts once
+        w[0] = 0.0
+    elif rule == "trapezoid":
+        w[0] = w[-1] = 0.5 * dt
+    else:
+        raise ValueError(f"quadrature {rule!r}: allowed {QUADRATURES}")
+    return w
+
+
+def window_objectives(P: np.ndarray, w: WindowData, rule: str = "rectangle") -> tuple[np.ndarray, np.ndarray]:
+    """J = [J1, J2] (N, 2) and the discrete gradient dJ1/dp_bar (N, 6).
+
+    The gradient is the exact derivative of the discretised J1, which is what the
+    finite-difference test checks.
+    """
+    xb, S = simulate_window(P, w)
+    n = w.u.shape[0]
+    weights = quadrature_weights(n, w.dt, rule)
+    x_all = np.concatenate([w.x_start[None], w.x_meas])  # (n+1, 3)
+    with np.errstate(over="ignore", invalid="ignore"):
+        e = x_all[None] - xb                             # (N, n+1, 3)
+        inst_grad = -2.0 * np.einsum("nkij,nkj->nki", S, e)  # (N, n+1, 6), eq. (4)
+        J1 = np.einsum("k,nk->n", weights, (e * e).sum(axis=2))
+        J2 = np.einsum("k,nk->n", weights, (inst_grad * inst_grad).sum(axis=2))
+        dJ1 = np.einsum("k,nki->ni", weights, inst_grad)
+    return np.stack([J1, J2], axis=1), dJ1
+
+
+def filtered(P: np.ndarray, p_prev: np.ndarray | None, alpha: float) -> np.ndarray:
+    """The filter of eq. (28) applied to candidates ``P`` (N, 6) (``p_prev`` None: no filter)."""
+    if p_prev is None:
+        return P
+    return alpha * P + (1.0 - alpha) * p_prev
+
+
+def predicted_control(P: np.ndarray, c: ControlContext) -> np.ndarray:
+    """u (N,) that each candidate would apply at the next step, eq. (2)."""
+    Pa = filtered(P, c.p_prev, c.alpha)
+    acc = acceleration_estimate(c.acceleration, c.x, Pa, x2_prev=c.x2_prev, dt=c.dt, p_true=c.p_true)
+    return control(c.x, Pa, acc, kp=c.kp, kd=c.kd, w_ref=c.w_ref, p1p6_sign=c.p1p6_sign)
+
+
+class DCWindowProblem:
+    """One window as a constrained two-objective problem over p_bar (D = 6).
+
+    Constraint columns: [g1, g2, g3 (6), g4 (6)] in groups 0, 1, 2, 3 (Algorithm 2 sums
+    k = 1..4, i.e. counts g3 and g4 as one constraint each).
+    """
+
+    n_var = N_PARAM
+    n_obj = 2
+
+    def __init__(self, window: WindowData, ctx: ControlContext, lower: np.ndarray, upper: np.ndarray,
+                 u_min: float, u_max: float, quadrature: str = "rectangle"):
+        self.window, self.ctx = window, ctx
+        self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
+        self.u_min, self.u_max = float(u_min), float(u_max)
+        self.quadrature = quadrature
+        self.constraint_groups = np.array([0, 1] + [2] * 6 + [3] * 6)
+        span = self.upper - self.lower
+        self.constraint_scale = np.concatenate([[u_max - u_min] * 2, span, span])
+        self.n_evaluations = 0
+
+    def evaluate(self, X: np.ndarray) -> Evaluation:
+        J, _ = window_objectives(X, self.window, self.quadrature)
+        u = predicted_control(X, self.ctx)
+        with np.errstate(invalid="ignore"):
+            G = np.concatenate([(u - self.u_max)[:, None], (self.u_min - u)[:, None],
+                                X - self.upper, self.lower - X], axis=1)
+        self.n_evaluations += X.shape[0]
+        return Evaluation(J, G)
