@@ -1,0 +1,43 @@
+"""The L_p compromise of eq. (27) and the lowest-J1 choice."""
+import numpy as np
+
+from motorde.core.problem import Population
+from motorde.optimisers.decision import choose, lp_distance
+
+
+def test_lp_by_hand():
+    J = np.array([[1.0, 4.0], [2.0, 2.0], [4.0, 1.0]])
+    # J_max = (4, 4), J* = 0: normalised (0.25, 1), (0.5, 0.5), (1, 0.25)
+    w = np.array([0.8, 0.2])
+    expected = [np.hypot(0.8 * 0.25, 0.2 * 1.0), np.hypot(0.8 * 0.5, 0.2 * 0.5), np.hypot(0.8, 0.2 * 0.25)]
+    np.testing.assert_allclose(lp_distance(J, w, 2.0), expected)
+
+
+def test_lp_eta_one_is_weighted_sum():
+    J = np.array([[1.0, 3.0], [3.0, 1.0]])
+    np.testing.assert_allclose(lp_distance(J, np.array([0.5, 0.5]), 1.0), [0.5 * (1 / 3 + 1), 0.5 * (1 + 1 / 3)])
+
+
+def test_zero_range_objective_contributes_nothing():
+    J = np.array([[0.0, 1.0], [0.0, 2.0]])
+    np.testing.assert_allclose(lp_distance(J, np.array([0.8, 0.2]), 2.0), [0.1, 0.2])
+
+
+def pop(J, feas):
+    J = np.asarray(J, float)
+    n = len(J)
+    return Population(np.arange(n, dtype=float)[:, None], J, np.zeros((n, 1)),
+                      np.where(feas, 0.0, 1.0), np.asarray(feas))
+
+
+def test_choose_lp_prefers_weighted_compromise():
+    P = pop([[1.0, 4.0], [2.0, 2.0], [4.0, 1.0]], [True] * 3)
+    assert choose(P, "lp", np.array([0.8, 0.2]), 2.0) == 0   # J1 weighted 4x more
+    assert choose(P, "lp", np.array([0.5, 0.5]), 2.0) == 1
+
+
+def test_choose_ignores_infeasible_and_min_j1():
+    P = pop([[0.1, 0.1], [2.0, 2.0], [1.0, 9.0]], [False, True, True])
+    assert choose(P, "min_j1", np.array([0.8, 0.2]), 2.0) == 2
+    assert choose(P, "lp", np.array([0.8, 0.2]), 2.0) in (1, 2)
+    assert choose(pop([[1, 1], [0, 0]], [False, False]), "lp", np.array([0.8, 0.2]), 2.0) == 1
