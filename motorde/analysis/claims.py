@@ -1,0 +1,214 @@
+"""Claims C1-C6 of the DC-motor paper, each with a verdict computed from the data.
+
+Each claim is split into parts (one per variant, or one per half of the claim). A part is True
+(holds), False (fails) or None (cannot be tested: data missing, or so few pairs that even the
+most extreme outcome cannot reach the significance level). The verdict:
+
+  reproduced          every part was tested and holds
+  partly reproduced   some tested part holds, and some part fails or is untested
+  not reproduced      at least one part was tested and none holds
+  not tested          no part could be tested
+
+The raw two-sided signed-rank p decides (as in the paper); the Holm-corrected p is reported beside it.
+Every rule is also applied to the paper's own published values (column ``paper``), as a check
+that the rule encodes the claim.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from motorde.analysis import published, statistics
+
+REPRODUCED, PARTLY, NOT_REPRODUCED, NOT_TESTED = "reproduced", "partly reproduced", "not reproduced", "not tested"
+STATEMENTS = {
+    "C1": "Every Exp 1 variant beats its Exp 2 counterpart (signed-rank p < 0.001).",
+    "C2": "Every Exp 1 variant beats its Exp 3 counterpart (signed-rank p < 0.001).",
+    "C3": "Every Exp 1 variant beats NSGA-II (signed-rank p < 0.01).",
+    "C4": "7 of the 9 Exp 1 variants beat PSO at p < 0.10, and PSO beats rand/2/dir.",
+    "C5": "current-to-rand/1 is the best Exp 1 variant and rand/2/dir the worst (Table 2).",
+    "C6": "NSGA-II exceeds the u bound at times; MDE-IIP-NDSM (Exp 1) never does.",
+}
+ALPHA = {"C1": 0.001, "C2": 0.001, "C3": 0.01, "C4": 0.10}
+N_VARIANTS = 9
+
+
+def verdict(parts: list[bool | None]) -> str:
+    tested = [p for p in parts if p is not None]
+    if not tested:
+        return NOT_TESTED
+    if all(tested) and len(tested) == len(parts):
+        return REPRODUCED
+    if any(tested):
+        return PARTLY
+    return NOT_REPRODUCED
+
+
+@dataclass(frozen=True)
+class Rec:
+    """One signed-rank comparison reduced to what a claim needs."""
+    variant: str
+    against: str        # algorithm (nsga2, pso) or experiment (exp2, exp3)
+    r_plus: float
+    r_minus: float
+    p: float
+    n: int
+    p_holm: float = float("nan")
+
+
+def _recs_from_comparisons(comps) -> list[Rec]:
+    out = []
+    for c in comps:
+        a = c.against["algorithm"] if c.against["algorithm"] != "mde" else c.against["experiment"]
+        if c.test is None or c.test.method == "none":
+            out.append(Rec(c.variant, a, np.nan, np.nan, np.nan, 0))
+        else:
+            out.append(Rec(c.variant, a, c.test.r_plus, c.test.r_minus, c.test.p, c.test.n_used, c.p_holm))
+    return out
+
+
+def _recs_from_paper(table: str) -> list[Rec]:
+    n = published.n_runs()
+    out = []
+    for r in published.wilcoxon_table(table)["rows"]:
+        a = r["against"]
+        out.append(Rec(r["variant"], a["algorithm"] if a["algorithm"] != "mde" else a["experiment"],
+                       r["r_plus"], r["r_minus"], float(r["p"]), n))
+    return out
+
+
+def _wins(rec: Rec, alpha: float, first_better: bool = True) -> bool | None:
+    """Does the comparison show a significant difference in the stated direction? None: untestable."""
+    if rec.n == 0 or not np.isfinite(rec.p):
+        return None
+    better = rec.r_plus > rec.r_minus if first_better else rec.r_minus > rec.r_plus
+    if better and rec.p < alpha:
+        return True
+    if statistics.min_attainable_p(rec.n) >= alpha:
+        return None  # underpowered: no outcome of n pairs could reach alpha
+    return False
+
+
+def _fmt_p(p: float) -> str:
+    return "–" if not np.isfinite(p) else f"{p:.2g}"
+
+
+def _every_variant(recs: list[Rec], alpha: float) -> tuple[str, str]:
+    parts = [_wins(r, alpha) for r in recs]
+    ok = [r.variant for r, w in zip(recs, parts) if w]
+    bad = [f"{r.variant} (R+ {r.r_plus:g}, R- {r.r_minus:g}, p {_fmt_p(r.p)}, Holm {_fmt_p(r.p_holm)})"
+           for r, w in zip(recs, parts) if w is False]
+    untested = [r.variant + (f" (n={r.n}: min p {statistics.min_attainable_p(r.n):.2g})" if r.n else " (no pairs)")
+                for r, w in zip(recs, parts) if w is None]
+    holm_ok = sum(1 for r in recs if np.isfinite(r.p_holm) and r.p_holm < alpha and r.r_plus > r.r_minus)
+    ev = [f"{len(ok)}/{len(recs)} variants significant at p < {alpha:g}"]
+    if any(np.isfinite(r.p_holm) for r in recs):
+        ev.append(f"{holm_ok} after Holm")
+    if bad:
+        ev.append("fail: " + "; ".join(bad))
+    if untested:
+        ev.append("untested: " + "; ".join(untested))
+    return verdict(parts), ". ".join(ev)
+
+
+def _c4(recs: list[Rec]) -> tuple[str, str]:
+    alpha = ALPHA["C4"]
+    beat = recs
+    wins = {r.variant: _wins(r, alpha) for r in beat}
+    n_win = sum(1 for w in wins.values() if w)
+    n_unknown = sum(1 for w in wins.values() if w is None) + max(0, N_VARIANTS - len(wins))
+    if n_win >= 7:
+        part_a = True
+    elif n_win + n_unknown < 7:
+        part_a = False
+    else:
+        part_a = None
+    r2 = next((r for r in recs if r.variant == "rand/2/dir"), None)
+    part_b = _wins(r2, alpha, first_better=False) if r2 is not None else None
+    ev = [f"{n_win}/{len(wins)} Exp 1 variants beat PSO at p < {alpha:g} ({n_unknown} untested)"]
+    ev.append("PSO vs rand/2/dir: " + ("not run" if r2 is None or r2.n == 0 else
+                                       f"R+ {r2.r_plus:g}, R- {r2.r_minus:g}, p {_fmt_p(r2.p)}"
+                                       f" -> {'PSO better' if part_b else ('untestable' if part_b is None else 'not shown')}"))
+    return verdict([part_a, part_b]), ". ".join(ev)
+
+
+def _rank_variants(means: dict[str, tuple[float, float]]) -> list[str]:
+    """Variants ordered best first by (fraction of diverged runs, mean of per-run mean |e|)."""
+    return sorted((v for v, (frac, m) in means.items() if np.isfinite(m) or frac > 0),
+                  key=lambda v: (means[v][0], means[v][1] if np.isfinite(means[v][1]) else np.inf))
+
+
+def _c5(means: dict[str, tuple[float, float]]) -> tuple[str, str]:
+    order = _rank_variants(means)
+    if len(order) < 2:
+        return NOT_TESTED, f"{len(order)} Exp 1 variant(s) with results; need at least 2"
+    part_a = (order[0] == "current-to-rand/1") if "current-to-rand/1" in order else None
+    part_b = (order[-1] == "rand/2/dir") if "rand/2/dir" in order else None
+    complete = True if len(order) >= N_VARIANTS else None  # a ranking of fewer variants is only partial
+    ev = f"best {order[0]} ({means[order[0]][1]:.4g}), worst {order[-1]} ({means[order[-1]][1]:.4g}) of " \
+         f"{len(order)} variants: " + " < ".join(order)
+    if complete is None:
+        ev += f" ({N_VARIANTS - len(order)} of the paper's {N_VARIANTS} variants have no results)"
+    return verdict([part_a, part_b, complete]), ev
+
+
+def _c6(experiments) -> tuple[str, str]:
+    ev = []
+    exp4, exp1 = experiments.get("exp4"), experiments.get("exp1")
+    part_a = part_b = None
+    if exp4 is not None and not exp4.select("nsga2").empty and "u_violations" in exp4.runs:
+        v = exp4.select("nsga2")["u_violations"].fillna(0)
+        part_a = bool((v > 0).any())
+        ev.append(f"NSGA-II: {int((v > 0).sum())}/{len(v)} runs exceed the u bounds ({int(v.sum())} steps)")
+        if (exp4.config.get("plant", {}) or {}).get("clip_u"):
+            ev.append("exp4 has plant.clip_u on (the plant saturates u; commanded u is counted)")
+    else:
+        ev.append("NSGA-II: no runs")
+    if exp1 is not None and not exp1.select("mde").empty and "u_violations" in exp1.runs:
+        v = exp1.select("mde")["u_violations"].fillna(0)
+        part_b = bool((v == 0).all())
+        lo, hi = exp1.u_bounds()
+        ev.append(f"Exp 1 MDE: {int((v > 0).sum())}/{len(v)} runs exceed [{lo:g}, {hi:g}] V ({int(v.sum())} steps)")
+    else:
+        ev.append("Exp 1 MDE: no runs")
+    return verdict([part_a, part_b]), "; ".join(ev)
+
+
+def _paper_rule(claim: str) -> str:
+    if claim in ("C1", "C2", "C3"):
+        table = {"C1": "table6", "C2": "table7", "C3": "table8"}[claim]
+        recs = _recs_from_paper(table)
+        if claim == "C3":
+            recs = [r for r in recs if r.against == "nsga2"]
+        return _every_variant(recs, ALPHA[claim])[0]
+    if claim == "C4":
+        return _c4([r for r in _recs_from_paper("table8") if r.against == "pso"])[0]
+    if claim == "C5":
+        rows = published.performance_table("table2")["rows"]
+        return _c5({r["variant"]: (0.0, float(r["mean"])) for r in rows})[0]
+    return "n/a (not in the tables)"
+
+
+def evaluate(experiments: dict, summaries: dict, comps: dict) -> list[dict]:
+    """Claims rows: claim, statement, verdict, evidence, paper (the same rule on the paper's values)."""
+    rows = []
+    t6 = _recs_from_comparisons(comps.get("table6", []))
+    t7 = _recs_from_comparisons(comps.get("table7", []))
+    t8 = _recs_from_comparisons(comps.get("table8", []))
+    results = {
+        "C1": _every_variant(t6, ALPHA["C1"]),
+        "C2": _every_variant(t7, ALPHA["C2"]),
+        "C3": _every_variant([r for r in t8 if r.against == "nsga2"], ALPHA["C3"]),
+        "C4": _c4([r for r in t8 if r.against == "pso"]),
+    }
+    means = {}
+    for (exp, alg, var), s in summaries.items():
+        if exp == "exp1" and alg == "mde" and s.n_runs:
+            means[var] = (s.n_diverged / s.n_runs, s.mean)
+    results["C5"] = _c5(means)
+    results["C6"] = _c6(experiments)
+    for claim, (v, ev) in results.items():
+        rows.append({"claim": claim, "statement": STATEMENTS[claim], "verdict": v, "evidence": ev,
+                     "paper": _paper_rule(claim)})
+    return rows

@@ -1,0 +1,240 @@
+"""The paper's figures from stored runs (matplotlib, non-interactive Agg backend).
+
+Every ``make_*`` function returns a matplotlib Figure (or None when there is nothing to draw);
+:func:`all_figures` saves each as PNG and PDF and returns the paths.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from motorde.optimisers.pareto import nondominated_mask  # noqa: E402
+
+PARAM_LABELS = [r"$\bar p_1 = b_0/J_0$", r"$\bar p_2 = k_m/J_0$", r"$\bar p_3 = k_e/L_a$",
+                r"$\bar p_4 = R_a/L_a$", r"$\bar p_5 = 1/L_a$", r"$\bar p_6 = \tau_L/J_0$"]
+
+
+def _w_ref(exp) -> float:
+    return float((exp.config.get("controller", {}) or {}).get("w_ref", 52.35))
+
+
+def _t_start(exp) -> float:
+    return float((exp.config.get("metrics", {}) or {}).get("t_start", 0.1))
+
+
+def merged_front(exp, algorithm: str, variant: str) -> np.ndarray:
+    """Final fronts (J1, J2) of all runs of a variant merged, keeping the non-dominated points."""
+    pts = []
+    for _, row in exp.select(algorithm, variant).iterrows():
+        arr = exp.load_arrays(row)
+        if arr is None or "front_J" not in arr:
+            continue
+        J = np.asarray(arr["front_J"], float).reshape(-1, 2)
+        pts.append(J[np.isfinite(J).all(axis=1)])
+    if not pts:
+        return np.empty((0, 2))
+    J = np.concatenate(pts)
+    J = J[nondominated_mask(J)] if J.size else J
+    return J[np.argsort(J[:, 0])]
+
+
+def make_pareto(exp) -> plt.Figure | None:
+    """Fig 2: filtered Pareto front per variant of one experiment; (a) whole front, (b) zoom."""
+    fronts = {v: merged_front(exp, a, v) for a, v in exp.configured() if a != "oracle"}
+    fronts = {v: J for v, J in fronts.items() if len(J)}
+    if not fronts:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    allJ = np.concatenate(list(fronts.values()))
+    for v, J in fronts.items():
+        for ax in axes:
+            ax.plot(J[:, 0], J[:, 1], "o-", ms=3, lw=0.8, label=v)
+    for ax, title in zip(axes, ("a) filtered Pareto fronts", "b) zoom")):
+        ax.set_xlabel(r"$J_1$ (modelling error)")
+        ax.set_ylabel(r"$J_2$ (sensitivity)")
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+    x_hi = np.quantile(allJ[:, 0], 0.5)
+    y_hi = np.quantile(allJ[:, 1], 0.5)
+    if x_hi > allJ[:, 0].min() and y_hi > allJ[:, 1].min():
+        axes[1].set_xlim(allJ[:, 0].min() - 0.05 * (x_hi - allJ[:, 0].min()), x_hi)
+        axes[1].set_ylim(allJ[:, 1].min() - 0.05 * (y_hi - allJ[:, 1].min()), y_hi)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"Fig. 2 ({exp.name}): merged final fronts of all runs, non-dominated points kept")
+    fig.tight_layout()
+    return fig
+
+
+def best_runs(experiments: dict) -> list[tuple[str, object, object]]:
+    """(label, experiment, row) of the best run (lowest finite mean |e|) of each experiment.
+
+    Exp 4 contributes one best run per algorithm (NSGA-II and PSO), as in the paper's Fig. 3.
+    """
+    out = []
+    for name, exp in experiments.items():
+        df = exp.runs[(exp.runs["algorithm"] != "oracle") & np.isfinite(exp.runs["mean_abs_error"])]
+        if df.empty or exp.family != "dc_motor":
+            continue
+        groups = [df[df["algorithm"] == a] for a in df["algorithm"].unique()] if name == "exp4" else [df]
+        for g in groups:
+            row = g.loc[g["mean_abs_error"].idxmin()]
+            who = row["variant"] if row["algorithm"] == "mde" else row["algorithm"]
+            out.append((f"{name} {who} seed {int(row['seed'])}", exp, row))
+    return out
+
+
+def _with_arrays(selected):
+    out = []
+    for label, exp, row in selected:
+        arr = exp.load_arrays(row)
+        if arr is not None and "t" in arr:
+            out.append((label, exp, row, arr))
+    return out
+
+
+def make_velocity(selected) -> plt.Figure | None:
+    """Fig 3: x2(t) against w_r for each selected run, with a zoomed inset after t_start."""
+    sel = _with_arrays(selected)
+    if not sel:
+        return None
+    fig, axes = plt.subplots(len(sel), 1, figsize=(8, 2.6 * len(sel)), squeeze=False)
+    for ax, (label, exp, row, arr) in zip(axes[:, 0], sel):
+        t, x2, wr = arr["t"], arr["x"][:, 1], _w_ref(exp)
+        ax.plot(t, np.full_like(t, wr), ":", color="k", label=r"$w_r$")
+        ax.plot(t, x2, "-", color="C0", label=r"$x_2$")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(r"$x_2$ (rad/s)")
+        ax.set_title(f"{label}: mean|e| = {row['mean_abs_error']:.4g} rad/s", fontsize=9)
+        ax.legend(fontsize=7, loc="lower right")
+        ins = ax.inset_axes([0.42, 0.12, 0.35, 0.45])
+        m = (t >= _t_start(exp)) & np.isfinite(x2)
+        if m.any():
+            ins.plot(t[m], np.full(m.sum(), wr), ":", color="k")
+            ins.plot(t[m], x2[m], "-", color="C0")
+            dev = float(np.nanmax(np.abs(x2[m] - wr)))
+            ins.set_ylim(wr - 1.2 * dev - 1e-9, wr + 1.2 * dev + 1e-9)
+        ins.set_xlabel("t (s)", fontsize=6)
+        ins.set_ylabel(r"$x_2$", fontsize=6)
+        ins.tick_params(labelsize=6)
+        ins.set_title("zoom", fontsize=6)
+    fig.suptitle(r"Fig. 3: velocity $x_2(t)$ of the best run of each experiment")
+    fig.tight_layout()
+    return fig
+
+
+def make_control(selected) -> plt.Figure | None:
+    """Fig 4: u(t) with the bounds u_min, u_max for the same runs."""
+    sel = _with_arrays(selected)
+    if not sel:
+        return None
+    fig, axes = plt.subplots(len(sel), 1, figsize=(8, 2.4 * len(sel)), squeeze=False)
+    for ax, (label, exp, row, arr) in zip(axes[:, 0], sel):
+        t, u = arr["t"], arr["u"]
+        lo, hi = exp.u_bounds()
+        ax.plot(t, u, "-", color="C1", label="u")
+        if np.isfinite(hi):
+            ax.axhline(hi, ls="--", color="r", lw=0.8, label=r"$u_{MAX}$")
+        if np.isfinite(lo):
+            ax.axhline(lo, ls="--", color="b", lw=0.8, label=r"$u_{MIN}$")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("u (V)")
+        viol = int(row.get("u_violations", 0) or 0)
+        ax.set_title(f"{label}: {viol} step(s) outside the bounds", fontsize=9)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle("Fig. 4: control signal u(t) and its bounds")
+    fig.tight_layout()
+    return fig
+
+
+def make_boxplots(experiments: dict) -> plt.Figure | None:
+    """Per-run mean |e| per variant, one panel per experiment (diverged runs left out, counted)."""
+    panels = []
+    for name, exp in experiments.items():
+        if exp.family != "dc_motor":
+            continue
+        data, labels, n_div = [], [], 0
+        for a, v in exp.configured():
+            e = exp.select(a, v)["mean_abs_error"].to_numpy(float)
+            n_div += int((~np.isfinite(e)).sum())
+            e = e[np.isfinite(e)]
+            if e.size:
+                data.append(e)
+                labels.append(v if a == "mde" else a)
+        if data:
+            panels.append((name, data, labels, n_div))
+    if not panels:
+        return None
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 3.2 * len(panels)), squeeze=False)
+    for ax, (name, data, labels, n_div) in zip(axes[:, 0], panels):
+        ax.boxplot(data, showmeans=True)
+        ax.set_xticks(range(1, len(labels) + 1), labels, rotation=25, ha="right", fontsize=7)
+        if all((d > 0).all() for d in data):
+            ax.set_yscale("log")
+        ax.set_xlabel("variant")
+        ax.set_ylabel("per-run mean |e| (rad/s)")
+        ax.set_title(f"{name}" + (f" ({n_div} diverged/faulty run(s) not shown)" if n_div else ""), fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
+    fig.suptitle("Per-run mean velocity error")
+    fig.tight_layout()
+    return fig
+
+
+def make_parameters(selected) -> plt.Figure | None:
+    """p_bar(t) (applied, after the filter) against the true p(t) for the first selected run."""
+    sel = _with_arrays(selected[:1])
+    if not sel:
+        return None
+    label, exp, row, arr = sel[0]
+    t, pa, pt = arr["t"], arr["p_applied"], arr["p_true"]
+    fig, axes = plt.subplots(3, 2, figsize=(10, 7), squeeze=False)
+    for j, ax in enumerate(axes.ravel()):
+        ax.plot(t, pt[:, j], "k:", label="true p(t)")
+        ax.plot(t, pa[:, j], "-", color="C2", lw=0.9, label=r"$\bar p(t)$ applied")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(PARAM_LABELS[j])
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(rf"$\bar p(t)$ against the true p(t): {label}")
+    fig.tight_layout()
+    return fig
+
+
+def save(fig: plt.Figure, out_dir: Path, name: str) -> list[Path]:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / f"{name}.png", out_dir / f"{name}.pdf"]
+    fig.savefig(paths[0], dpi=120)
+    fig.savefig(paths[1])
+    plt.close(fig)
+    return paths
+
+
+def all_figures(experiments: dict, out_dir: Path, warnings: list[str] | None = None) -> list[Path]:
+    warnings = [] if warnings is None else warnings
+    selected = best_runs(experiments)
+    exp1_first = sorted(selected, key=lambda s: (not s[0].startswith("exp1"), s[0]))
+    jobs = []
+    for name, exp in experiments.items():
+        if exp.family == "dc_motor" and (exp.runs["algorithm"] == "mde").any():
+            jobs.append((f"fig2_pareto_{name}", lambda e=exp: make_pareto(e)))
+    jobs += [("fig3_velocity", lambda: make_velocity(selected)), ("fig4_control", lambda: make_control(selected)),
+             ("boxplots_mean_abs_error", lambda: make_boxplots(experiments)),
+             ("parameters_best_run", lambda: make_parameters(exp1_first))]
+    paths: list[Path] = []
+    for name, build in jobs:
+        try:
+            fig = build()
+        except Exception as exc:  # noqa: BLE001 - one bad figure must not sink the report
+            warnings.append(f"figure {name} failed: {type(exc).__name__}: {exc}")
+            plt.close("all")
+            continue
+        if fig is None:
+            warnings.append(f"figure {name}: no data (missing per-run .npz files?)")
+            continue
+        paths += save(fig, out_dir, name)
+    return paths

@@ -1,0 +1,95 @@
+"""Writers for report tables: the same table as .csv (full precision), .md and .tex (formatted)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+FORMATS = ("csv", "md", "tex")
+
+
+@dataclass
+class Table:
+    name: str                 # file stem, e.g. "table2_exp1"
+    title: str
+    frame: pd.DataFrame
+    notes: list[str] = field(default_factory=list)
+
+
+def fmt(value, digits: int = 4) -> str:
+    """A cell for md/tex: 4 significant digits, ints as ints, inf/NaN spelt out, '' for None."""
+    if value is None:
+        return ""
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        if math.isnan(v):
+            return "–"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        if v == int(v) and abs(v) < 1e6:
+            return str(int(v))
+        if v != 0 and (abs(v) < 1e-3 or abs(v) >= 1e5):
+            return f"{v:.{digits - 1}e}"
+        return f"{v:.{digits}g}"
+    return str(value)
+
+
+def _cells(frame: pd.DataFrame) -> list[list[str]]:
+    return [[fmt(v) for v in row] for row in frame.astype(object).itertuples(index=False, name=None)]
+
+
+def to_markdown(table: Table, heading: bool = True) -> str:
+    cols = [str(c) for c in table.frame.columns]
+    esc = lambda s: s.replace("|", "\\|")  # noqa: E731
+    lines = [f"**{table.title}**", ""] if heading else []
+    lines.append("| " + " | ".join(esc(c) for c in cols) + " |")
+    lines.append("|" + "|".join("---" for _ in cols) + "|")
+    for row in _cells(table.frame):
+        lines.append("| " + " | ".join(esc(c) for c in row) + " |")
+    if table.frame.empty:
+        lines.append("| " + " | ".join("" for _ in cols) + " |")
+    for note in table.notes:
+        lines += ["", f"_{note}_"]
+    return "\n".join(lines) + "\n"
+
+
+_TEX = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
+        "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}", "–": "--",
+        "≤": r"$\leq$", "−": "-", "±": r"$\pm$", "|": r"\textbar{}"}
+
+
+def tex_escape(text: str) -> str:
+    return "".join(_TEX.get(ch, ch) for ch in str(text))
+
+
+def to_latex(table: Table) -> str:
+    cols = list(table.frame.columns)
+    spec = "l" + "r" * (len(cols) - 1)
+    lines = [r"\begin{table}[htbp]", r"\centering", f"\\caption{{{tex_escape(table.title)}}}",
+             f"\\label{{tab:{tex_escape(table.name)}}}", r"\small", f"\\begin{{tabular}}{{{spec}}}",
+             r"\hline", " & ".join(tex_escape(c) for c in cols) + r" \\", r"\hline"]
+    for row in _cells(table.frame):
+        lines.append(" & ".join(tex_escape(c) for c in row) + r" \\")
+    lines += [r"\hline", r"\end{tabular}"]
+    for note in table.notes:
+        lines.append(f"\\par\\footnotesize {tex_escape(note)}")
+    lines.append(r"\end{table}")
+    return "\n".join(lines) + "\n"
+
+
+def write_table(table: Table, out_dir: Path) -> dict[str, Path]:
+    """Write ``<out_dir>/<name>.{csv,md,tex}``; returns the paths by format."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = {fmt_: out_dir / f"{table.name}.{fmt_}" for fmt_ in FORMATS}
+    table.frame.to_csv(paths["csv"], index=False)
+    paths["md"].write_text(to_markdown(table), encoding="utf-8")
+    paths["tex"].write_text(to_latex(table), encoding="utf-8")
+    return paths

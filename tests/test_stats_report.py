@@ -1,0 +1,247 @@
+"""`motorde stats` end to end: a small real run, and synthetic partial / faulty results."""
+from __future__ import annotations
+
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import matplotlib.image as mpimg
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from motorde.analysis import figures, report
+from motorde.analysis.published import PERFORMANCE_TABLES, WILCOXON_TABLES
+
+ROOT = Path(__file__).resolve().parents[1]
+VARIANTS = ["rand/1/bin", "best/1/bin", "rand/1/exp", "best/1/exp", "current-to-best/1/bin",
+            "current-to-rand/1/bin", "current-to-best/1", "current-to-rand/1", "rand/2/dir"]
+TABLE_NAMES = (["data_quality", "pvalue_check", "claims"] + [f"{t}_{e}" for t, e in
+               zip(PERFORMANCE_TABLES, ("exp1", "exp2", "exp3", "exp4"))] + [f"{t}_wilcoxon" for t in WILCOXON_TABLES])
+
+
+# --- a synthetic runs.csv generator (no simulation) ---------------------------------------------
+
+def write_synthetic(results: Path, experiment: str, runs: list[dict], seeds: int, algorithms: list[dict]) -> Path:
+    """``<results>/<experiment>/runs.csv`` + resolved_config.yaml from explicit per-run values."""
+    d = results / experiment
+    d.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for r in runs:
+        e = r["mean_abs_error"]
+        rows.append({"experiment": experiment, "algorithm": r.get("algorithm", "mde"), "variant": r["variant"],
+                     "seed": r["seed"], "mean_abs_error": e, "max_abs_error": 3 * e, "std_abs_error": 0.5 * e,
+                     "n_error_samples": 581, "mean_nds": r.get("mean_nds", 4.0), "u_min": 5.0, "u_max": 30.0,
+                     "u_violations": r.get("u_violations", 0), "infeasible_choices": 0,
+                     "diverged": bool(np.isinf(e)), "n_evaluations": 1000, "wall_seconds": 1.0,
+                     "motorde_version": "0.1.0", "git_commit": "synthetic", "config_hash": "x", "run_key": "k" * 64})
+    pd.DataFrame(rows).to_csv(d / "runs.csv", index=False)
+    cfg = {"experiment": experiment, "family": "dc_motor", "seeds": seeds, "algorithms": algorithms,
+           "controller": {"u_min": 0.0, "u_max": 36.0, "w_ref": 52.35}, "plant": {"noise_std": [0, 0, 0]}}
+    (d / "resolved_config.yaml").write_text(yaml.safe_dump(cfg))
+    return d
+
+
+def mde_algorithms(variants=VARIANTS) -> list[dict]:
+    return [{"name": "mde", "variants": [{"name": v} for v in variants]}]
+
+
+def synthetic_results(tmp: Path, n: int = 30, shift: float = 0.1, rng_seed: int = 0) -> Path:
+    """exp2 worse than exp1 in every seed by shift + 0.001 seed (distinct differences, no ties)."""
+    rng = np.random.default_rng(rng_seed)
+    base = {v: rng.uniform(0.1, 0.3, n) for v in VARIANTS}
+    for exp, add in (("exp1", 0.0), ("exp2", shift)):
+        runs = [{"variant": v, "seed": s, "mean_abs_error": float(base[v][s] + (add + 0.001 * s if add else 0.0))}
+                for v in VARIANTS for s in range(n)]
+        write_synthetic(tmp, exp, runs, n, mde_algorithms())
+    return tmp
+
+
+def table(res: report.ReportResult, name: str) -> pd.DataFrame:
+    return next(t.frame for t in res.tables if t.name == name)
+
+
+# --- synthetic: statistics without simulation ---------------------------------------------------
+
+def test_all_pairs_better_gives_r_plus_465_and_exact_p(tmp_path):
+    res = report.build_report(synthetic_results(tmp_path / "r"), figures=False, n_boot=200)
+    row = table(res, "table6_wilcoxon").iloc[0]
+    assert (row["R+"], row["R-"], row["p"]) == (465, 0, pytest.approx(2 / 2 ** 30))
+
+
+def test_claim_c1_reproduced_when_every_variant_is_better(tmp_path):
+    res = report.build_report(synthetic_results(tmp_path / "r"), figures=False, n_boot=200)
+    assert next(c for c in res.claims if c["claim"] == "C1")["verdict"] == "reproduced"
+
+
+def test_missing_exp4_leaves_c3_not_tested(tmp_path):
+    res = report.build_report(synthetic_results(tmp_path / "r"), figures=False, n_boot=200)
+    assert next(c for c in res.claims if c["claim"] == "C3")["verdict"] == "not tested"
+
+
+def test_missing_seed_is_named_in_data_quality(tmp_path):
+    r = synthetic_results(tmp_path / "r")
+    df = pd.read_csv(r / "exp2" / "runs.csv")
+    df[~((df["variant"] == "rand/1/bin") & (df["seed"] == 7))].to_csv(r / "exp2" / "runs.csv", index=False)
+    res = report.build_report(r, figures=False, n_boot=200)
+    dq = table(res, "data_quality")
+    assert dq[(dq["experiment"] == "exp2") & (dq["variant"] == "rand/1/bin")]["missing seeds"].item() == "7"
+
+
+def test_missing_seed_reduces_the_pairs_of_that_test(tmp_path):
+    r = synthetic_results(tmp_path / "r")
+    df = pd.read_csv(r / "exp2" / "runs.csv")
+    df[~((df["variant"] == "rand/1/bin") & (df["seed"] == 7))].to_csv(r / "exp2" / "runs.csv", index=False)
+    res = report.build_report(r, figures=False, n_boot=200)
+    row = table(res, "table6_wilcoxon").iloc[0]
+    assert (row["pairs"], row["unpaired / missing"]) == (29, "7")
+
+
+def test_diverged_runs_are_counted_and_make_worst_inf(tmp_path):
+    r = synthetic_results(tmp_path / "r")
+    df = pd.read_csv(r / "exp1" / "runs.csv")
+    hit = (df["variant"] == "rand/2/dir") & df["seed"].isin([0, 5])
+    df.loc[hit, "mean_abs_error"] = np.inf
+    df.loc[hit, "diverged"] = True
+    df.to_csv(r / "exp1" / "runs.csv", index=False)
+    res = report.build_report(r, figures=False, n_boot=200)
+    t2 = table(res, "table2_exp1").set_index("variant")
+    assert (t2.loc["rand/2/dir", "diverged"], t2.loc["rand/2/dir", "worst"]) == (2, np.inf)
+
+
+def test_nan_rows_are_counted_as_faulty(tmp_path):
+    r = synthetic_results(tmp_path / "r")
+    df = pd.read_csv(r / "exp1" / "runs.csv")
+    df.loc[(df["variant"] == "best/1/bin") & (df["seed"] == 3), "mean_abs_error"] = np.nan
+    df.to_csv(r / "exp1" / "runs.csv", index=False)
+    res = report.build_report(r, figures=False, n_boot=200)
+    dq = table(res, "data_quality")
+    assert dq[(dq["experiment"] == "exp1") & (dq["variant"] == "best/1/bin")]["faulty (NaN)"].item() == 1
+
+
+def test_runs_csv_without_required_column_is_skipped_with_a_warning(tmp_path):
+    r = synthetic_results(tmp_path / "r")
+    pd.read_csv(r / "exp2" / "runs.csv").drop(columns=["mean_abs_error"]).to_csv(r / "exp2" / "runs.csv", index=False)
+    res = report.build_report(r, figures=False, n_boot=200)
+    assert any("exp2" in w and "mean_abs_error" in w for w in res.warnings)
+
+
+def test_failing_cvt_module_does_not_crash_the_report(tmp_path, monkeypatch):
+    r = synthetic_results(tmp_path / "r")
+    write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
+    fake = types.ModuleType("motorde.analysis.cvt_report")
+
+    def boom(results_dir, out_dir):
+        raise RuntimeError("broken")
+    fake.write_cvt_report = boom
+    monkeypatch.setitem(sys.modules, "motorde.analysis.cvt_report", fake)
+    res = report.build_report(r, figures=False, n_boot=200)
+    assert any("CVT report failed" in w for w in res.warnings)
+
+
+def test_cvt_claims_are_appended_when_the_module_exists(tmp_path, monkeypatch):
+    r = synthetic_results(tmp_path / "r")
+    write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
+    fake = types.ModuleType("motorde.analysis.cvt_report")
+    fake.write_cvt_report = lambda results_dir, out_dir: [
+        {"claim": "CVT1", "statement": "s", "verdict": "reproduced", "evidence": "e"}]
+    monkeypatch.setitem(sys.modules, "motorde.analysis.cvt_report", fake)
+    res = report.build_report(r, figures=False, n_boot=200)
+    assert "CVT1" in pd.read_csv(res.out_dir / "claims.csv")["claim"].tolist()
+
+
+def test_cli_missing_results_dir_exits_2_with_one_line(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "motorde_cli.main", "stats", str(tmp_path / "nope")],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert (p.returncode, len(p.stderr.strip().splitlines())) == (2, 1)
+
+
+def test_cli_empty_results_dir_exits_2(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "motorde_cli.main", "stats", str(tmp_path)],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert p.returncode == 2
+
+
+# --- a small real run ---------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def real(tmp_path_factory):
+    from motorde.experiments.runner import run_experiment
+
+    root = tmp_path_factory.mktemp("stats")
+    results = root / "results"
+    for exp in ("exp1", "exp2", "exp3"):
+        cfg = yaml.safe_load((ROOT / "configs" / f"{exp}.yaml").read_text())
+        cfg["plant"]["t_final"] = 0.3
+        cfg.setdefault("metrics", {})["t_start"] = 0.1
+        run_experiment(cfg, out=str(results), seeds=2, variants=["current-to-rand/1", "rand/2/dir"], jobs=1,
+                       backend="sequential")
+    res = report.build_report(results, root / "report", n_boot=300)
+    return res, report.load_results(results)
+
+
+@pytest.mark.parametrize("name", TABLE_NAMES)
+@pytest.mark.parametrize("ext", ["csv", "md", "tex"])
+def test_every_table_is_written_in_every_format(real, name, ext):
+    path = real[0].out_dir / "tables" / f"{name}.{ext}"
+    assert path.exists() and path.stat().st_size > 0
+
+
+def test_tex_tables_contain_a_tabular(real):
+    assert r"\begin{tabular}" in (real[0].out_dir / "tables" / "table2_exp1.tex").read_text()
+
+
+def test_real_run_wilcoxon_uses_the_two_paired_seeds(real):
+    t6 = table(real[0], "table6_wilcoxon")
+    assert sorted(t6[t6["pairs"] > 0]["pairs"].unique().tolist()) == [2]
+
+
+def test_png_figures_are_non_blank_images(real):
+    pngs = [p for p in real[0].figures if p.suffix == ".png"]
+    assert pngs and all(mpimg.imread(p)[..., :3].std() > 0 for p in pngs)
+
+
+def test_pdf_figures_are_pdfs(real):
+    pdfs = [p for p in real[0].figures if p.suffix == ".pdf"]
+    assert pdfs and all(p.read_bytes()[:4] == b"%PDF" for p in pdfs)
+
+
+def test_expected_figures_exist(real):
+    stems = {p.stem for p in real[0].figures}
+    assert {"fig2_pareto_exp1", "fig3_velocity", "fig4_control", "boxplots_mean_abs_error",
+            "parameters_best_run"} <= stems
+
+
+@pytest.mark.parametrize("maker", ["pareto", "velocity", "control", "boxplots", "parameters"])
+def test_figure_axes_are_labelled(real, maker):
+    exps = real[1]
+    sel = figures.best_runs(exps)
+    fig = {"pareto": lambda: figures.make_pareto(exps["exp1"]), "velocity": lambda: figures.make_velocity(sel),
+           "control": lambda: figures.make_control(sel), "boxplots": lambda: figures.make_boxplots(exps),
+           "parameters": lambda: figures.make_parameters(sel)}[maker]()
+    axes = fig.get_axes()
+    try:
+        assert axes and all(ax.get_xlabel() and ax.get_ylabel() for ax in axes)
+    finally:
+        figures.plt.close(fig)
+
+
+def test_claims_csv_lists_c1_to_c6(real):
+    assert pd.read_csv(real[0].out_dir / "claims.csv")["claim"].tolist() == [f"C{i}" for i in range(1, 7)]
+
+
+def test_claim_verdicts_are_from_the_allowed_set(real):
+    allowed = {"reproduced", "partly reproduced", "not reproduced", "not tested"}
+    assert set(pd.read_csv(real[0].out_dir / "claims.csv")["verdict"]) <= allowed
+
+
+def test_report_md_embeds_claims_and_figures(real):
+    text = (real[0].out_dir / "REPORT.md").read_text()
+    assert "## Claims" in text and "figures/fig3_velocity.png" in text
+
+
+def test_variants_not_run_are_named(real):
+    dq = table(real[0], "data_quality")
+    assert dq[(dq["experiment"] == "exp1") & (dq["variant"] == "best/1/bin")]["missing seeds"].item() == "not run"
