@@ -10,7 +10,7 @@ RESULTS ?= results
 DCM_CONFIGS := configs/exp1.yaml configs/exp2.yaml configs/exp3.yaml
 ALL_CONFIGS := $(wildcard $(DCM_CONFIGS) configs/exp4.yaml configs/benchmarks.yaml configs/cvt_goal_attainment.yaml configs/cvt_mde.yaml)
 
-.PHONY: test test-fast reproduce reproduce-quick bench venv clean-venv
+.PHONY: test test-fast reproduce reproduce-quick bench ablations venv clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -45,6 +45,19 @@ reproduce-quick: $(STAMP)
 ## make bench: performance figures, written to results/bench.json
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+## make ablations: one reading option changed at a time from Exp 1 (docs/ablations/)
+ABLATION_OPTIONS := optimiser.violation_measure=count memory.reevaluate=false controller.timing=delayed \
+  controller.acceleration=difference controller.acceleration=plant controller.p1p6_sign=printed \
+  controller.u_max=30 controller.u_max=48 controller.u_min=-36 plant.clip_u=true window.constraint_u=raw \
+  optimiser.bounds_handling=clip optimiser.bounds_handling=reflect optimiser.bounds_handling=resample \
+  decision.set=population filter.kind=none filter.kind=two_tap filter.init=zero memory.seed_previous=raw \
+  window.quadrature=trapezoid optimiser.ranking=j1 optimiser.tie_rule=parent \
+  optimiser.current_to_rand_bin_base=best optimiser.survival=j1 decision.rule=min_j1
+ablations: $(STAMP)
+	$(PY) scripts/ablate_dc.py --base configs/exp1.yaml --seeds 5 --variant current-to-rand/1 --variant best/1/bin \
+	  --out $(RESULTS)/ablations $(foreach o,$(ABLATION_OPTIONS),--option $(o))
+	cp $(RESULTS)/ablations/exp1_ablation.md docs/ablations/exp1_dc_options.md
 
 clean-venv:
 	rm -rf $(VENV)

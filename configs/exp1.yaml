@@ -39,7 +39,7 @@ optimiser:
   tie_rule: coin
   survival: pareto
   bounds_handling: constraint
-  violation_measure: count
+  violation_measure: magnitude  # reading note 4: Deb's rule [23]; "count" destabilises, docs/reproduction.md
   current_to_rand_bin_base: r3
 decision:
   rule: lp

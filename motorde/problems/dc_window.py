@@ -65,6 +65,11 @@ class ControlContext:
     p1p6_sign: float
     acceleration: str
     dt: float
+    # Reading "g1/g2 hold for every t_n in Omega" (eqs. 15-16): the window's own samples at
+    # which the candidate's control is also checked; None checks the next control only.
+    x_window: np.ndarray | None = None        # (m, 3) measured states
+    x2_prev_window: np.ndarray | None = None  # (m,) the speed one sample before each
+    p_true_window: np.ndarray | None = None   # (m, 6) true p (for the "plant" acceleration)
 
 
 def simulate_window(P: np.ndarray, w: WindowData) -> tuple[np.ndarray, np.ndarray]:
@@ -145,6 +150,24 @@ def predicted_control(P: np.ndarray, c: ControlContext) -> np.ndarray:
     return control(c.x, Pa, acc, kp=c.kp, kd=c.kd, w_ref=c.w_ref, p1p6_sign=c.p1p6_sign)
 
 
+def control_range(P: np.ndarray, c: ControlContext) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest and largest u (N,) each candidate would produce: at the next step, and also at
+    every sample of ``c.x_window`` when given. Non-finite u propagates (it is infeasible)."""
+    u_next = predicted_control(P, c)
+    if c.x_window is None:
+        return u_next, u_next
+    Pa = filtered(P, c.p_prev, c.alpha)
+    lo, hi = u_next.copy(), u_next.copy()
+    for j in range(c.x_window.shape[0]):  # m = dw / dt samples; the population stays vectorised
+        xj = c.x_window[j]
+        acc = acceleration_estimate(c.acceleration, xj, Pa, x2_prev=c.x2_prev_window[j], dt=c.dt,
+                                    p_true=c.p_true_window[j])
+        uj = control(xj, Pa, acc, kp=c.kp, kd=c.kd, w_ref=c.w_ref, p1p6_sign=c.p1p6_sign)
+        lo = np.where(np.isfinite(uj), np.minimum(lo, uj), np.nan)
+        hi = np.where(np.isfinite(uj), np.maximum(hi, uj), np.nan)
+    return lo, hi
+
+
 class DCWindowProblem:
     """One window as a constrained two-objective problem over p_bar (D = 6).
 
@@ -168,9 +191,9 @@ class DCWindowProblem:
 
     def evaluate(self, X: np.ndarray) -> Evaluation:
         J, _ = window_objectives(X, self.window, self.quadrature)
-        u = predicted_control(X, self.ctx)
+        u_lo, u_hi = control_range(X, self.ctx)
         with np.errstate(invalid="ignore"):
-            G = np.concatenate([(u - self.u_max)[:, None], (self.u_min - u)[:, None],
+            G = np.concatenate([(u_hi - self.u_max)[:, None], (self.u_min - u_lo)[:, None],
                                 X - self.upper, self.lower - X], axis=1)
         self.n_evaluations += X.shape[0]
         return Evaluation(J, G)

@@ -1,0 +1,26 @@
+"""Acceptance of the DC-motor core: the README's example command writes the documented rows."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+REQUIRED = ["experiment", "algorithm", "variant", "seed", "mean_abs_error", "max_abs_error", "mean_nds", "u_min",
+            "u_max", "diverged", "wall_seconds", "motorde_version", "git_commit", "config_hash"]
+
+
+def test_exp1_two_seeds_one_variant_plus_oracle(tmp_path):
+    cmd = [sys.executable, "-m", "motorde_cli.main", "run", str(ROOT / "configs/exp1.yaml"), "--seeds", "2",
+           "--variant", "current-to-rand/1", "--out", str(tmp_path), "--quiet"]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    df = pd.read_csv(tmp_path / "exp1" / "runs.csv")
+    assert set(REQUIRED) <= set(df.columns)
+    mde = df[df.algorithm == "mde"]
+    assert len(mde) == 2 and set(mde.seed) == {0, 1} and set(mde.variant) == {"current-to-rand/1"}
+    assert (df.algorithm == "oracle").sum() == 1
+    assert not df.diverged.any() and df.mean_abs_error.map(float).lt(5.0).all()
+    npz = list((tmp_path / "exp1" / "runs").glob("mde__current-to-rand-1__s000__*.npz"))
+    assert len(npz) == 1
+    assert (tmp_path / "exp1" / "resolved_config.yaml").exists()
