@@ -84,6 +84,9 @@ SCHEMA = {
         "dw": _positive("Window length Delta w (s); a whole multiple of dt.", 0.05),
         "quadrature": Field(str, "rectangle", "Discretisation of the J1/J2 integrals (reading note 9).",
                             choices=QUADRATURES),
+        "constraint_u_over": Field(str, "next", "Where g1/g2 are checked: the next control only, or also "
+                                   "at every sample t_n of the window, as eqs. (15)-(16) write "
+                                   "'|t_n in Omega' (reading note 3).", choices=("next", "window")),
         "constraint_u": Field(str, "applied", "Which u enters g1/g2: the one applied after the filter of "
                               "eq. (28) or the raw candidate's (reading note 3).", choices=("applied", "raw")),
     },
@@ -102,10 +105,14 @@ SCHEMA = {
                           "note 12: the Table 4 caption's 'j1').", choices=SURVIVAL),
         "bounds_handling": Field(str, "constraint", "How trial vectors outside the box are treated (note 5).",
                                  choices=BOUNDS_HANDLING),
-        "violation_measure": Field(str, "count", "Algorithm 2 line 14: number of violated constraints "
+        "violation_measure": Field(str, "magnitude", "Algorithm 2 line 14: number of violated constraints "
                                    "or normalised magnitude (note 4).", choices=("count", "magnitude")),
         "current_to_rand_bin_base": Field(str, "r3", "Attraction vector of current-to-rand/1/bin: x_r3, or "
                                           "x_best as typeset in eq. (26) (note 10).", choices=("r3", "best")),
+        "engine": Field(str, "numba", "Implementation of the closed loop for algorithm mde: numba (the "
+                        "compiled kernels of motorde.kernels, whole run in one call) or numpy (the reference). "
+                        "Both draw the same random numbers; other algorithms always use numpy.",
+                        choices=("numba", "numpy")),
     },
     "memory": {
         "enabled": Field(bool, True, "External memory of non-dominated solutions (Exp 1: on; Exp 2-3: off)."),
@@ -174,6 +181,9 @@ def _apply_filter(kind: str, alpha: float, raw: np.ndarray, prev_applied: np.nda
 
 def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base_seed: int) -> ClosedLoopResult:
     """Simulate Algorithm 1 for one run. ``cfg`` is the resolved family config."""
+    if cfg["optimiser"]["engine"] == "numba" and algorithm == "mde":
+        from motorde.kernels import fast_closed_loop  # imported lazily: numba loads only when used
+        return fast_closed_loop(cfg, algorithm, variant, seed, base_seed)
     t0 = time.perf_counter()
     pl, ct, wn, fl, mm, dc = (cfg[k] for k in ("plant", "controller", "window", "filter", "memory", "decision"))
     dt = pl["dt"]
@@ -235,6 +245,10 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
                                  p_prev=p_prev if wn["constraint_u"] == "applied" else None,
                                  alpha=fl["alpha"], kp=ct["kp"], kd=ct["kd"], w_ref=ct["w_ref"],
                                  p1p6_sign=sign, acceleration=ct["acceleration"], dt=dt)
+            if wn["constraint_u_over"] == "window":
+                ctx.x_window = y[start:end]
+                ctx.x2_prev_window = y[np.maximum(np.arange(start, end) - 1, 0), 1]
+                ctx.p_true_window = p_true[start:end]
             window = WindowData(y[start].copy(), u[start:end].copy(), y[start + 1:end + 1].copy(), dt)
             problem = DCWindowProblem(window, ctx, p_min, p_max, u_lo, u_hi, wn["quadrature"])
             previous = prev_applied if mm["seed_previous"] == "filtered" else prev_raw

@@ -1,0 +1,952 @@
+"""numba kernels for the DC-motor on-line tuning loop (Algorithm 1 around MDE-IIP-NDSM).
+
+Every kernel mirrors a numpy reference function and is tested against it in
+``tests/test_kernels_match_reference.py``:
+
+========================  =====================================================================
+kernel                    numpy reference
+========================  =====================================================================
+``evaluate_window``       ``DCWindowProblem.evaluate`` + ``core.problem.violation``
+``distinct_indices``      ``de_variants.distinct_indices``
+``binomial_mask``         ``de_variants.binomial_mask``
+``exponential_mask``      ``de_variants.exponential_mask``
+``mutate``                the five mutations of ``de_variants`` (9 variants = mutation x crossover)
+``repair``                ``de_variants.repair``
+``rank_secondary``        ``decision.ranking_key`` + ``constrained_order`` (as a comparison)
+``child_survives``        ``selection.child_survives``
+``archive_update``        ``archive.update_archive``
+``lp_distance``           ``decision.lp_distance``
+``choose``                ``decision.choose``
+``run_closed_loop``       ``experiments.dc_motor.closed_loop`` (algorithm "mde")
+========================  =====================================================================
+
+Randomness: the kernels take the run's ``numpy.random.Generator`` itself (numba >= 0.56 types
+Generator objects) and draw from it in exactly the order and shape the numpy reference does, so
+the random stream is the same number for number; only floating-point summation order differs
+(see ``evaluate_window``).
+
+All of this module's compiled code lives in this one file on purpose: numba's on-disk cache
+(``cache=True``) only checks the timestamp of the file a function is defined in, so a kernel
+calling into another edited module could silently keep stale machine code.
+
+Every function uses ``error_model="numpy"``: a zero pb2*pb5 must give +-inf/NaN (an infeasible
+candidate, as in the reference) rather than raise ZeroDivisionError.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+# --- option codes (the wrapper in ``fast_loop`` maps config strings onto these) -------------
+# integer options, indices into ``iopt``
+I_NP, I_GMAX, I_NW, I_N, I_TIMING, I_ACC, I_CLIPU, I_CONSTRAINT_U, I_BOUNDS, I_VIOL = range(10)
+I_RANKING, I_TIE, I_SURVIVAL, I_MUT, I_CROSS, I_NIDX, I_NEED_ORDER, I_MEM, I_REEVAL = range(10, 19)
+I_NSEEDMAX, I_SEEDPREV, I_RULE, I_SET, I_FILTER, I_FINIT, I_UOVER = range(19, 26)
+N_IOPT = 26
+# float options, indices into ``fopt``
+F_DT, F_UINIT, F_KP, F_KD, F_WREF, F_SIGN, F_UMIN, F_UMAX, F_F, F_K, F_CR = range(11)
+F_W1, F_W2, F_ETA, F_ALPHA, F_DIVERGE = range(11, 16)
+N_FOPT = 16
+
+MUT_RAND1, MUT_BEST1, MUT_CTR, MUT_CTB, MUT_RAND2DIR = range(5)
+CROSS_BIN, CROSS_EXP, CROSS_NONE = range(3)
+ACC_MODEL, ACC_DIFFERENCE, ACC_PLANT = range(3)
+BH_CONSTRAINT, BH_CLIP, BH_REFLECT, BH_RESAMPLE = range(4)
+VM_COUNT, VM_MAGNITUDE = range(2)
+RANK_LP, RANK_J1 = range(2)
+TIE_COIN, TIE_PARENT, TIE_CHILD = range(3)
+SURV_PARETO, SURV_J1 = range(2)
+RULE_LP, RULE_MIN_J1 = range(2)
+SET_ARCHIVE, SET_POPULATION = range(2)
+FILT_EMA, FILT_TWO_TAP, FILT_NONE = range(3)
+
+N_CON = 14  # [g1, g2, g3 (6), g4 (6)], DCWindowProblem's column layout
+D = 6       # n_var, p_bar = [pb1..pb6]
+
+_JIT = dict(cache=True, error_model="numpy")
+
+
+# --- small scalar helpers ----------------------------------------------------------------
+
+@njit(**_JIT)
+def np_scalar_power(x: float, e: float) -> float:
+    """``x ** e`` as numpy's ``ndarray ** python_float`` computes it.
+
+    numpy special-cases the exponents -1, 0, 0.5, 1, 2 (reciprocal, ones, sqrt, copy, square);
+    libm's pow and sqrt can differ in the last bit, so L_p (eta = 2 -> square, 1/eta = 0.5 ->
+    sqrt) would otherwise not match the reference bit for bit.
+    """
+    if e == 2.0:
+        return x * x
+    if e == 0.5:
+        return np.sqrt(x)
+    if e == 1.0:
+        return x
+    if e == 0.0:
+        return 1.0
+    if e == -1.0:
+        return 1.0 / x
+    return x ** e
+
+
+@njit(**_JIT)
+def nan_last_less(a: float, b: float) -> bool:
+    """``a < b`` in numpy's sort order, where NaN sorts after everything."""
+    if np.isnan(a):
+        return False
+    if np.isnan(b):
+        return True
+    return a < b
+
+
+@njit(**_JIT)
+def dominates2(a0: float, a1: float, b0: float, b1: float) -> bool:
+    """Definition 4 for M = 2 (minimisation): a <= b componentwise and a < b somewhere."""
+    return a0 <= b0 and a1 <= b1 and (a0 < b0 or a1 < b1)
+
+
+# --- window evaluation --------------------------------------------------------------------
+
+@njit(**_JIT)
+def control_u(q1, q2, q3, q4, q5, q6, xs1, xs2, x2p, pt, acc_mode, dt, kp, kd, w_ref, sign):
+    """Eq. (2) for one (filtered) p_bar = (q1..q6) at a measured state with speed xs1 and current
+    xs2; x2p: the speed one sample earlier, pt (6,): true p (acceleration "plant")."""
+    if acc_mode == ACC_MODEL:
+        acc = -q1 * xs1 + q2 * xs2 - q6
+    elif acc_mode == ACC_DIFFERENCE:
+        acc = (xs1 - x2p) / dt
+    else:
+        acc = -pt[0] * xs1 + pt[1] * xs2 - pt[5]
+    e = w_ref - xs1
+    num = kp * e + kd * (-acc) + q1 * q2 * xs2 - q1 * q1 * xs1 + sign * q1 * q6
+    return num / (q2 * q5) + q3 * xs1 / q5 + q4 * xs2 / q5
+
+
+
+@njit(**_JIT)
+def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev, use_pprev,
+                    alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max, viol_measure, scale,
+                    u_over_window, xw, x2pw, ptw, J, G, viol, feas):
+    """Objectives, constraints and violation of the first ``n_rows`` rows of ``P``.
+
+    P: (>= n_rows, 6) candidates p_bar. Window data (Definition 2): x_start (3,) measured state at
+    t_m, u_win (n,) recorded inputs, x_meas (n, 3) measured states t_m+dt..t_n, wq (n+1,) quadrature
+    weights. Control context of g1/g2 (eq. 2): xc (3,) state u(t+dt) is computed from, x2_prev
+    previous measured speed, p_true_c (6,) true p (acceleration "plant"), p_prev (6,) filter state
+    (used when ``use_pprev``), alpha. scale (14,) magnitude divisors.
+    u_over_window (``window.constraint_u_over == "window"``): g1/g2 also hold at every window
+    sample, xw (m, 3) measured states, x2pw (m,) the speed one sample before each, ptw (m, 6) true
+    p (``dc_window.control_range``); otherwise these are ignored (pass (0, .) arrays).
+    Outputs (written in place): J (>= n_rows, 2) = [J1, J2] (eq. 3), G (>= n_rows, 14) = [g1, g2,
+    g3 (6), g4 (6)] (eqs. 15-18), viol (>= n_rows,), feas (>= n_rows,) bool.
+
+    The arithmetic copies the reference expression by expression (so G and the states are bit
+    identical); only the sums over time steps in J1/J2 are accumulated sequentially, where the
+    reference's einsum uses its own SIMD order: J1/J2 agree to ~1e-15 relative, not bit for bit.
+    The k = 0 sample is skipped: e_bar(t_m) = 0 and s(t_m) = 0, so its term is exactly zero.
+    """
+    n = u_win.shape[0]
+    a = alpha
+    b = 1.0 - alpha
+    t = np.empty(N_CON)  # magnitude terms, reused across rows
+    for r in range(n_rows):
+        p1 = P[r, 0]
+        p2 = P[r, 1]
+        p3 = P[r, 2]
+        p4 = P[r, 3]
+        p5 = P[r, 4]
+        p6 = P[r, 5]
+        # estimated model x_bar and sensitivities s^i_j (eqs. 7-12), zero initial conditions
+        x0 = x_start[0]
+        x1 = x_start[1]
+        x2 = x_start[2]
+        s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
+        s30 = s31 = s32 = s40 = s41 = s42 = s50 = s51 = s52 = 0.0
+        J1 = 0.0
+        J2 = 0.0
+        for k in range(n):
+            u = u_win[k]
+            nx0 = x0 + dt * x1
+            nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
+            nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
+            # ds = A s + df/dp; the extra df/dp terms are added after, as the reference does
+            d00 = s01
+            d01 = -p1 * s01 + p2 * s02 - x1        # eq. (7)
+            d02 = -p3 * s01 - p4 * s02
+            d10 = s11
+            d11 = -p1 * s11 + p2 * s12 + x2        # eq. (8)
+            d12 = -p3 * s11 - p4 * s12
+            d20 = s21
+            d21 = -p1 * s21 + p2 * s22
+            d22 = -p3 * s21 - p4 * s22 - x1        # eq. (9)
+            d30 = s31
+            d31 = -p1 * s31 + p2 * s32
+            d32 = -p3 * s31 - p4 * s32 - x2        # eq. (10)
+            d40 = s41
+            d41 = -p1 * s41 + p2 * s42
+            d42 = -p3 * s41 - p4 * s42 + u         # eq. (11)
+            d50 = s51
+            d51 = -p1 * s51 + p2 * s52 - 1.0       # eq. (12)
+            d52 = -p3 * s51 - p4 * s52
+            s00 = s00 + dt * d00
+            s01 = s01 + dt * d01
+            s02 = s02 + dt * d02
+            s10 = s10 + dt * d10
+            s11 = s11 + dt * d11
+            s12 = s12 + dt * d12
+            s20 = s20 + dt * d20
+            s21 = s21 + dt * d21
+            s22 = s22 + dt * d22
+            s30 = s30 + dt * d30
+            s31 = s31 + dt * d31
+            s32 = s32 + dt * d32
+            s40 = s40 + dt * d40
+            s41 = s41 + dt * d41
+            s42 = s42 + dt * d42
+            s50 = s50 + dt * d50
+            s51 = s51 + dt * d51
+            s52 = s52 + dt * d52
+            x0 = nx0
+            x1 = nx1
+            x2 = nx2
+            e0 = x_meas[k, 0] - x0
+            e1 = x_meas[k, 1] - x1
+            e2 = x_meas[k, 2] - x2
+            w = wq[k + 1]
+            J1 += w * (e0 * e0 + e1 * e1 + e2 * e2)
+            g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)   # eq. (4)
+            g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
+            g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
+            g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
+            g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
+            g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
+            J2 += w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
+        J[r, 0] = J1
+        J[r, 1] = J2
+        # g1/g2: the control this candidate would produce (eq. 2), after the filter of eq. (28)
+        if use_pprev:
+            q1 = a * p1 + b * p_prev[0]
+            q2 = a * p2 + b * p_prev[1]
+            q3 = a * p3 + b * p_prev[2]
+            q4 = a * p4 + b * p_prev[3]
+            q5 = a * p5 + b * p_prev[4]
+            q6 = a * p6 + b * p_prev[5]
+        else:
+            q1, q2, q3, q4, q5, q6 = p1, p2, p3, p4, p5, p6
+        uc = control_u(q1, q2, q3, q4, q5, q6, xc[1], xc[2], x2_prev, p_true_c, acc_mode, dt, kp, kd, w_ref,
+                       sign)
+        u_lo = uc
+        u_hi = uc
+        if u_over_window:
+            # control_range: np.minimum/np.maximum (NaN-propagating) over the samples, and a
+            # non-finite sample control makes both NaN
+            for jw in range(xw.shape[0]):
+                uj = control_u(q1, q2, q3, q4, q5, q6, xw[jw, 1], xw[jw, 2], x2pw[jw], ptw[jw], acc_mode, dt,
+                               kp, kd, w_ref, sign)
+                if np.isfinite(uj):
+                    if not (np.isnan(u_lo) or u_lo < uj):
+                        u_lo = uj
+                    if not (np.isnan(u_hi) or u_hi > uj):
+                        u_hi = uj
+                else:
+                    u_lo = np.nan
+                    u_hi = np.nan
+        G[r, 0] = u_hi - u_max
+        G[r, 1] = u_min - u_lo
+        for j in range(D):
+            G[r, 2 + j] = P[r, j] - upper[j]
+            G[r, 8 + j] = lower[j] - P[r, j]
+        # violation (core.problem.violation): non-finite J or G -> maximally infeasible
+        bad = not (np.isfinite(J1) and np.isfinite(J[r, 1]))
+        for c in range(N_CON):
+            if not np.isfinite(G[r, c]):
+                bad = True
+        if viol_measure == VM_COUNT:
+            if bad:
+                v = 4.0
+            else:
+                v = 0.0
+                if G[r, 0] > 0.0:
+                    v += 1.0
+                if G[r, 1] > 0.0:
+                    v += 1.0
+                for lo_c in (2, 8):
+                    for c in range(lo_c, lo_c + 6):
+                        if G[r, c] > 0.0:
+                            v += 1.0
+                            break
+        else:
+            if bad:
+                v = np.inf
+            else:
+                # numpy's pairwise sum of 14 terms: 8 partial sums combined as a tree, then the
+                # rest sequentially; copied so the magnitude is bit identical
+                for c in range(N_CON):
+                    t[c] = max(G[r, c], 0.0) / scale[c]
+                v = ((t[0] + t[1]) + (t[2] + t[3])) + ((t[4] + t[5]) + (t[6] + t[7]))
+                for c in range(8, N_CON):
+                    v += t[c]
+        viol[r] = v
+        feas[r] = v == 0.0
+
+
+# --- DE operators ------------------------------------------------------------------------
+
+@njit(**_JIT)
+def distinct_indices(rng, n_pop, k, R):
+    """Fill R (n_pop, >= k) with indices distinct per row and != the row (r1, r2, r3[, r4]).
+
+    Consumes the (n_pop, n_pop) uniform keys of the reference, row by row, and keeps the k
+    smallest of each row with the diagonal excluded, ties to the lower index: the first k of
+    the reference's stable argsort. One pass with a sorted top-k list instead of a sort, since
+    k <= 4 and this runs NP x NP times per generation.
+    """
+    top_key = np.empty(4)
+    for i in range(n_pop):
+        m = 0  # entries in the top-k list, kept sorted by (key, index)
+        for j in range(n_pop):
+            kj = rng.random()  # drawn for j == i too: the reference draws the whole row
+            if j == i:
+                continue
+            if m == k and not kj < top_key[k - 1]:
+                continue  # ties keep the earlier (lower) index, as a stable sort does
+            pos = m if m < k else k - 1
+            while pos > 0 and kj < top_key[pos - 1]:
+                if pos < k:
+                    top_key[pos] = top_key[pos - 1]
+                    R[i, pos] = R[i, pos - 1]
+                pos -= 1
+            top_key[pos] = kj
+            R[i, pos] = j
+            if m < k:
+                m += 1
+
+
+@njit(**_JIT)
+def binomial_mask(rng, n_pop, dim, CR, M):
+    """M (n_pop, dim) bool: rand < CR or j = j_rand. Draws the uniforms first, then j_rand."""
+    for i in range(n_pop):
+        for j in range(dim):
+            M[i, j] = rng.random() < CR
+    for i in range(n_pop):
+        M[i, rng.integers(0, dim)] = True
+
+
+@njit(**_JIT)
+def exponential_mask(rng, n_pop, dim, CR, M):
+    """M (n_pop, dim) bool, Storn & Price exponential crossover (starts first, then the runs)."""
+    start = np.empty(n_pop, np.int64)
+    for i in range(n_pop):
+        start[i] = rng.integers(0, dim)
+    length = np.empty(n_pop, np.int64)
+    for i in range(n_pop):
+        L = 1
+        alive = True
+        for j in range(dim - 1):
+            ok = rng.random() < CR
+            alive = alive and ok
+            if alive:
+                L += 1
+        length[i] = L
+    for i in range(n_pop):
+        for j in range(dim):
+            M[i, j] = ((j - start[i]) % dim) < length[i]
+
+
+@njit(**_JIT)
+def rank_before(p, q, feas, sec):
+    """Member p precedes q in ``constrained_order``: feasible first, then ``sec``, then index."""
+    if feas[p] != feas[q]:
+        return feas[p]
+    if nan_last_less(sec[p], sec[q]):
+        return True
+    if nan_last_less(sec[q], sec[p]):
+        return False
+    return p < q
+
+
+@njit(**_JIT)
+def mutate(kind, X, R, best, feas, sec, F, K, V):
+    """Mutant vectors V (NP, 6) of eq. (26) from X (NP, 6) and indices R (NP, >= n_indices).
+
+    best: index of x_best. feas/sec: feasibility and secondary ranking key, which define the
+    order f(w1) < f(w2) of rand/2/dir. Expressions are those of the reference, term by term.
+    """
+    n_pop, dim = X.shape
+    hF = 0.5 * F
+    for i in range(n_pop):
+        if kind == MUT_RAND1:
+            for j in range(dim):
+                V[i, j] = X[R[i, 0], j] + F * (X[R[i, 1], j] - X[R[i, 2], j])
+        elif kind == MUT_BEST1:
+            for j in range(dim):
+                V[i, j] = X[best, j] + F * (X[R[i, 0], j] - X[R[i, 1], j])
+        elif kind == MUT_CTR:
+            for j in range(dim):
+                V[i, j] = X[i, j] + K * (X[R[i, 2], j] - X[i, j]) + F * (X[R[i, 0], j] - X[R[i, 1], j])
+        elif kind == MUT_CTB:
+            for j in range(dim):
+                V[i, j] = X[i, j] + K * (X[best, j] - X[i, j]) + F * (X[R[i, 0], j] - X[R[i, 1], j])
+        else:
+            a, b, c, d = R[i, 0], R[i, 1], R[i, 2], R[i, 3]
+            if rank_before(b, a, feas, sec):
+                w1, w2 = b, a
+            else:
+                w1, w2 = a, b
+            if rank_before(d, c, feas, sec):
+                w3, w4 = d, c
+            else:
+                w3, w4 = c, d
+            for j in range(dim):
+                V[i, j] = X[w1, j] + hF * (X[w1, j] - X[w2, j] + X[w3, j] - X[w4, j])
+
+
+@njit(**_JIT)
+def crossover(M, V, X, U):
+    """U = where(M, V, X), all (NP, 6)."""
+    n_pop, dim = X.shape
+    for i in range(n_pop):
+        for j in range(dim):
+            U[i, j] = V[i, j] if M[i, j] else X[i, j]
+
+
+@njit(**_JIT)
+def repair(U, lower, upper, mode, rng):
+    """Bound handling of reading note 5 on U (NP, 6), in place. ``resample`` always draws the
+    full (NP, 6) block of uniforms, as the reference does, so the stream does not depend on U."""
+    n_pop, dim = U.shape
+    if mode == BH_CONSTRAINT:
+        return
+    if mode == BH_RESAMPLE:
+        for i in range(n_pop):
+            for j in range(dim):
+                fresh = lower[j] + rng.random() * (upper[j] - lower[j])
+                if U[i, j] < lower[j] or U[i, j] > upper[j]:
+                    U[i, j] = fresh
+        return
+    for i in range(n_pop):
+        for j in range(dim):
+            v = U[i, j]
+            if mode == BH_REFLECT:
+                if v < lower[j]:
+                    v = 2 * lower[j] - v
+                if v > upper[j]:
+                    v = 2 * upper[j] - v
+            # np.clip propagates NaN, max/min written so that NaN stays NaN
+            if v < lower[j]:
+                v = lower[j]
+            if v > upper[j]:
+                v = upper[j]
+            U[i, j] = v
+
+
+# --- ranking, decision ------------------------------------------------------------------
+
+@njit(**_JIT)
+def lp_distance(J, idx, n_idx, w1, w2, eta, jmax0, jmax1, out):
+    """Eq. (27) with J* = 0 for rows ``idx[:n_idx]`` of J (N, 2): out[t] = L_p of J[idx[t]].
+
+    An objective with zero range (J_max - J* = 0) contributes 0, as in the reference.
+    """
+    inv = 1.0 / eta
+    for t in range(n_idx):
+        r = idx[t]
+        t0 = np.abs((J[r, 0] - 0.0) / jmax0) if jmax0 > 0 else 0.0
+        t1 = np.abs((J[r, 1] - 0.0) / jmax1) if jmax1 > 0 else 0.0
+        out[t] = np_scalar_power(np_scalar_power(w1 * t0, eta) + np_scalar_power(w2 * t1, eta), inv)
+
+
+@njit(**_JIT)
+def column_max(J, idx, n_idx, col):
+    """max over rows idx[:n_idx] of J[:, col], NaN-propagating like ndarray.max."""
+    m = J[idx[0], col]
+    for t in range(1, n_idx):
+        v = J[idx[t], col]
+        if np.isnan(v) or v > m:
+            m = v
+            if np.isnan(v):
+                break
+    return m
+
+
+@njit(**_JIT)
+def rank_secondary(J, viol, feas, n, mode, w1, w2, eta, sec):
+    """sec (n,): the ``secondary`` key of ``constrained_order(pop, ranking_key(pop, mode))``.
+
+    Feasible members: L_p normalised over the feasible members (mode lp) or J1 (mode j1);
+    infeasible: the violation. Returns the index of x_best (position 0 of the order).
+    """
+    idx = np.empty(n, np.int64)
+    nf = 0
+    for i in range(n):
+        if feas[i]:
+            idx[nf] = i
+            nf += 1
+    for i in range(n):
+        sec[i] = viol[i]
+    if mode == RANK_J1:
+        for t in range(nf):
+            sec[idx[t]] = J[idx[t], 0]
+    elif nf > 0:
+        tmp = np.empty(nf)
+        lp_distance(J, idx, nf, w1, w2, eta, column_max(J, idx, nf, 0), column_max(J, idx, nf, 1), tmp)
+        for t in range(nf):
+            sec[idx[t]] = tmp[t]
+    best = 0
+    for i in range(1, n):
+        if rank_before(i, best, feas, sec):
+            best = i
+    return best
+
+
+@njit(**_JIT)
+def choose(J, viol, feas, n, rule, w1, w2, eta):
+    """Index the decision maker picks among rows 0..n-1 (``decision.choose``, nadir = same set).
+
+    No feasible member: least violation, ties by J1, then index. Otherwise the feasible member
+    with the smallest L_p (J_max over the feasible members) or J1, ties to the lower index.
+    """
+    idx = np.empty(n, np.int64)
+    nf = 0
+    for i in range(n):
+        if feas[i]:
+            idx[nf] = i
+            nf += 1
+    if nf == 0:
+        best = 0
+        for i in range(1, n):
+            if nan_last_less(viol[i], viol[best]) or (
+                    not nan_last_less(viol[best], viol[i]) and nan_last_less(J[i, 0], J[best, 0])):
+                best = i
+        return best
+    key = np.empty(nf)
+    if rule == RULE_MIN_J1:
+        for t in range(nf):
+            key[t] = J[idx[t], 0]
+    else:
+        lp_distance(J, idx, nf, w1, w2, eta, column_max(J, idx, nf, 0), column_max(J, idx, nf, 1), key)
+    bt = 0
+    for t in range(1, nf):
+        if nan_last_less(key[t], key[bt]):
+            bt = t
+    return idx[bt]
+
+
+# --- selection, archive ------------------------------------------------------------------
+
+@njit(**_JIT)
+def child_survives(rng, pJ, pv, pf, cJ, cv, cf, tie_rule, survival, take):
+    """take (NP,) bool: the child replaces its parent (Algorithm 2). One coin per pair is always
+    drawn, before any comparison, as in the reference."""
+    n_pop = pJ.shape[0]
+    coin = np.empty(n_pop, np.bool_)
+    for i in range(n_pop):
+        coin[i] = rng.random() <= 0.5
+    for i in range(n_pop):
+        if pf[i] and cf[i]:
+            if survival == SURV_PARETO:
+                c_dom = dominates2(cJ[i, 0], cJ[i, 1], pJ[i, 0], pJ[i, 1])
+                p_dom = dominates2(pJ[i, 0], pJ[i, 1], cJ[i, 0], cJ[i, 1])
+                if tie_rule == TIE_COIN:
+                    tt = coin[i]
+                elif tie_rule == TIE_PARENT:
+                    tt = False
+                else:
+                    tt = True
+                take[i] = c_dom or ((not c_dom) and (not p_dom) and tt)
+            else:
+                take[i] = cJ[i, 0] <= pJ[i, 0]
+        elif pf[i] or cf[i]:
+            take[i] = cf[i]
+        else:
+            take[i] = not (pv[i] < cv[i])
+
+
+@njit(**_JIT)
+def merge(take, X, J, G, viol, feas, cX, cJ, cG, cv, cf):
+    """Parent arrays (NP, .) become the next generation: child rows where ``take``."""
+    for i in range(X.shape[0]):
+        if take[i]:
+            X[i] = cX[i]
+            J[i] = cJ[i]
+            G[i] = cG[i]
+            viol[i] = cv[i]
+            feas[i] = cf[i]
+
+
+@njit(**_JIT)
+def rows_equal(A, i, B, j):
+    for c in range(A.shape[1]):
+        if A[i, c] != B[j, c]:
+            return False
+    return True
+
+
+@njit(**_JIT)
+def archive_update(aX, aJ, na, X, J, feas, n):
+    """Feasible non-dominated members of archive[:na] U feasible rows of X[:n], deduplicated.
+
+    aX (cap, 6), aJ (cap, 2): the archive (its members are feasible, mutually non-dominated and
+    distinct, which every archive this loop produces is). Returns (aX, aJ, na), reallocated when
+    the capacity is exceeded (the archive is uncapped, as in the reference).
+
+    Same members in the same order as ``update_archive``: a candidate equal (==, as np.unique's
+    field-wise comparison) to an earlier pool row is dropped even if that row is later removed;
+    the others are inserted one by one, which gives the same set as the batch filter because
+    dominance is a strict partial order.
+    """
+    na0 = na
+    cand = np.empty(n, np.int64)
+    nc = 0
+    for r in range(n):
+        if not feas[r]:
+            continue
+        dup = False
+        for q in range(na0):
+            if rows_equal(aX, q, X, r):
+                dup = True
+                break
+        if not dup:
+            for t in range(nc):
+                if rows_equal(X, cand[t], X, r):
+                    dup = True
+                    break
+        if not dup:
+            cand[nc] = r
+            nc += 1
+    if na + nc > aX.shape[0]:
+        cap = max(na + nc, 2 * aX.shape[0])
+        nX = np.empty((cap, aX.shape[1]))
+        nJ = np.empty((cap, 2))
+        nX[:na] = aX[:na]
+        nJ[:na] = aJ[:na]
+        aX, aJ = nX, nJ
+    for t in range(nc):
+        r = cand[t]
+        c0 = J[r, 0]
+        c1 = J[r, 1]
+        dominated = False
+        for q in range(na):
+            if dominates2(aJ[q, 0], aJ[q, 1], c0, c1):
+                dominated = True
+                break
+        if dominated:
+            continue
+        w = 0
+        for q in range(na):
+            if not dominates2(c0, c1, aJ[q, 0], aJ[q, 1]):
+                if w != q:
+                    aX[w] = aX[q]
+                    aJ[w, 0] = aJ[q, 0]
+                    aJ[w, 1] = aJ[q, 1]
+                w += 1
+        na = w
+        aX[na] = X[r]
+        aJ[na, 0] = c0
+        aJ[na, 1] = c1
+        na += 1
+    return aX, aJ, na
+
+
+@njit(**_JIT)
+def front_mask(J, feas, n, mask):
+    """mask (n,): feasible rows that no feasible row dominates (``online._front_of``)."""
+    for i in range(n):
+        mask[i] = feas[i]
+    for i in range(n):
+        if not feas[i]:
+            continue
+        for j in range(n):
+            if feas[j] and dominates2(J[j, 0], J[j, 1], J[i, 0], J[i, 1]):
+                mask[i] = False
+                break
+
+
+# --- the whole run -------------------------------------------------------------------------
+
+@njit(**_JIT)
+def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale):
+    """Algorithm 1 with MDE-IIP-NDSM for one run (``dc_motor.closed_loop``, algorithm "mde").
+
+    rng: the run's optimiser Generator (STREAM_OPTIMISER). iopt (N_IOPT,), fopt (N_FOPT,): option
+    codes (see the I_* / F_* indices). x0 (3,) x(0); z (n+1, 3) standard normals of the noise
+    stream, drawn by the caller in the reference's order; noise_std (3,); p_true (n+1, 6) true
+    p(t_k) of Table 1; lower/upper (6,) p_MIN/p_MAX; wq (nw+1,) quadrature weights; scale (14,)
+    magnitude divisors.
+
+    Returns x, y (n+1, 3), u (n+1,), p_applied, p_raw (n+1, 6), win (5, n - nw) rows J1, J2,
+    n_front, n_feasible, chosen_feasible, front_X (m, 6), front_J (m, 2), n_eval, diverged.
+    """
+    NP = iopt[I_NP]
+    G_max = iopt[I_GMAX]
+    nw = iopt[I_NW]
+    n = iopt[I_N]
+    timing_current = iopt[I_TIMING] == 0
+    acc_mode = iopt[I_ACC]
+    clip_u = iopt[I_CLIPU] != 0
+    constraint_applied = iopt[I_CONSTRAINT_U] == 0
+    bounds_mode = iopt[I_BOUNDS]
+    viol_measure = iopt[I_VIOL]
+    ranking = iopt[I_RANKING]
+    tie_rule = iopt[I_TIE]
+    survival = iopt[I_SURVIVAL]
+    mut = iopt[I_MUT]
+    cross = iopt[I_CROSS]
+    n_idx = iopt[I_NIDX]
+    need_order = iopt[I_NEED_ORDER] != 0
+    memory_on = iopt[I_MEM] != 0
+    reevaluate = iopt[I_REEVAL] != 0
+    n_seed_max = iopt[I_NSEEDMAX]
+    seed_filtered = iopt[I_SEEDPREV] == 0
+    rule = iopt[I_RULE]
+    set_archive = iopt[I_SET] == 0
+    fkind = iopt[I_FILTER]
+    filter_started = iopt[I_FINIT] == 1
+    u_over_window = iopt[I_UOVER] == 1
+    dt = fopt[F_DT]
+    u_init = fopt[F_UINIT]
+    kp = fopt[F_KP]
+    kd = fopt[F_KD]
+    w_ref = fopt[F_WREF]
+    sign = fopt[F_SIGN]
+    u_lo = fopt[F_UMIN]
+    u_hi = fopt[F_UMAX]
+    Fs = fopt[F_F]
+    Ks = fopt[F_K]
+    CR = fopt[F_CR]
+    w1 = fopt[F_W1]
+    w2 = fopt[F_W2]
+    eta = fopt[F_ETA]
+    alpha = fopt[F_ALPHA]
+    diverge_abs = fopt[F_DIVERGE]
+
+    x = np.full((n + 1, 3), np.nan)
+    y = np.full((n + 1, 3), np.nan)
+    u = np.full(n + 1, np.nan)
+    p_applied = np.zeros((n + 1, 6))
+    p_raw = np.zeros((n + 1, 6))
+    n_win = max(n - nw, 0)
+    win = np.full((5, n_win), np.nan)
+    x[0] = x0
+    y[0] = x[0] + noise_std * z[0]
+    u[0] = u_init
+
+    # population, children and scratch buffers, allocated once per run
+    X = np.empty((NP, D))
+    J = np.empty((NP, 2))
+    G = np.empty((NP, N_CON))
+    viol = np.empty(NP)
+    feas = np.empty(NP, np.bool_)
+    cX = np.empty((NP, D))
+    cJ = np.empty((NP, 2))
+    cG = np.empty((NP, N_CON))
+    cv = np.empty(NP)
+    cf = np.empty(NP, np.bool_)
+    V = np.empty((NP, D))
+    M = np.empty((NP, D), np.bool_)
+    R = np.zeros((NP, 4), np.int64)
+    take = np.empty(NP, np.bool_)
+    sec = np.zeros(NP)
+    fmask = np.empty(NP, np.bool_)
+    span = upper - lower
+    aX = np.empty((4 * NP, D))
+    aJ = np.empty((4 * NP, 2))
+    na = 0
+    have_memory = False   # the reference's ``memory is not None``
+    front_X = np.empty((0, D))
+    front_J = np.empty((0, 2))
+    n_eval = 0
+    diverged = False
+    p_prev = np.zeros(6)
+
+    for k in range(n):
+        u_plant = u[k]
+        if clip_u:
+            u_plant = min(max(u_plant, u_lo), u_hi)
+        pk = p_true[k]
+        xk = x[k]
+        dx1 = -pk[0] * xk[1] + pk[1] * xk[2] - pk[5]
+        dx2 = -pk[2] * xk[1] - pk[3] * xk[2] + pk[4] * u_plant
+        x[k + 1, 0] = xk[0] + xk[1] * dt
+        x[k + 1, 1] = xk[1] + dx1 * dt
+        x[k + 1, 2] = xk[2] + dx2 * dt
+        for j in range(3):
+            y[k + 1, j] = x[k + 1, j] + noise_std[j] * z[k + 1, j]
+        err = w_ref - x[k + 1, 1]
+        finite = np.isfinite(x[k + 1, 0]) and np.isfinite(x[k + 1, 1]) and np.isfinite(x[k + 1, 2])
+        if not (finite and abs(err) <= diverge_abs):
+            diverged = True
+            break
+        if k < nw:
+            u[k + 1] = u_init
+            continue
+        end = k + 1 if timing_current else k
+        start = end - nw
+        yc = y[end]
+        x2_prev = y[end - 1, 1]
+        pt_c = p_true[end]
+        prev_applied = p_applied[k]
+        prev_raw = p_raw[k]
+        use_filter = fkind != FILT_NONE and filter_started
+        if use_filter:
+            if fkind == FILT_EMA:
+                p_prev[:] = prev_applied
+            else:
+                p_prev[:] = prev_raw
+        use_pprev = use_filter and constraint_applied
+        x_start = y[start]
+        u_win = u[start:end]
+        x_meas = y[start + 1:end + 1]
+        if u_over_window:
+            xw = y[start:end]
+            ptw = p_true[start:end]
+            x2pw = np.empty(end - start)
+            for jw in range(start, end):
+                x2pw[jw - start] = y[max(jw - 1, 0), 1]
+        else:
+            xw = y[0:0]
+            ptw = p_true[0:0]
+            x2pw = np.empty(0)
+
+        # --- solve_window: memory re-evaluation (reading note 6)
+        if memory_on and have_memory and na > 0 and reevaluate:
+            mJ = np.empty((na, 2))
+            mG = np.empty((na, N_CON))
+            mv = np.empty(na)
+            mf = np.empty(na, np.bool_)
+            evaluate_window(aX, na, x_start, u_win, x_meas, wq, dt, yc, x2_prev, pt_c, p_prev, use_pprev,
+                            alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure,
+                            scale, u_over_window, xw, x2pw, ptw, mJ, mG, mv, mf)
+            n_eval += na
+            mmask = np.empty(na, np.bool_)
+            front_mask(mJ, mf, na, mmask)
+            w = 0
+            for q in range(na):
+                if mmask[q]:
+                    aX[w] = aX[q]
+                    aJ[w] = mJ[q]
+                    w += 1
+            na = w
+        # induced initial population
+        if memory_on and have_memory and na > 0:
+            if na > n_seed_max:
+                # the n_seed_max best by L_p (stable), kept in archive order
+                allidx = np.arange(na)
+                key = np.empty(na)
+                lp_distance(aJ, allidx, na, w1, w2, eta, column_max(aJ, allidx, na, 0),
+                            column_max(aJ, allidx, na, 1), key)
+                ns = 0
+                for q in range(na):
+                    rank = 0
+                    for q2 in range(na):
+                        if nan_last_less(key[q2], key[q]) or (
+                                q2 < q and not nan_last_less(key[q], key[q2])):
+                            rank += 1
+                    if rank < n_seed_max and ns < NP:
+                        X[ns] = aX[q]
+                        ns += 1
+            else:
+                ns = min(na, NP)
+                for q in range(ns):
+                    X[q] = aX[q]
+        else:
+            X[0] = prev_applied if seed_filtered else prev_raw
+            ns = 1
+        for i in range(ns, NP):
+            for j in range(D):
+                X[i, j] = lower[j] + rng.random() * span[j]
+        evaluate_window(X, NP, x_start, u_win, x_meas, wq, dt, yc, x2_prev, pt_c, p_prev, use_pprev,
+                        alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure,
+                        scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas)
+        n_eval += NP
+        if memory_on:
+            if not have_memory:
+                na = 0
+            aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
+            have_memory = True
+
+        # --- MDE generations (mde_optimise)
+        best = 0
+        for _g in range(G_max):
+            if need_order:
+                best = rank_secondary(J, viol, feas, NP, ranking, w1, w2, eta, sec)
+            distinct_indices(rng, NP, n_idx, R)
+            mutate(mut, X, R, best, feas, sec, Fs, Ks, V)
+            if cross == CROSS_BIN:
+                binomial_mask(rng, NP, D, CR, M)
+                crossover(M, V, X, cX)
+            elif cross == CROSS_EXP:
+                exponential_mask(rng, NP, D, CR, M)
+                crossover(M, V, X, cX)
+            else:
+                cX[:] = V
+            repair(cX, lower, upper, bounds_mode, rng)
+            evaluate_window(cX, NP, x_start, u_win, x_meas, wq, dt, yc, x2_prev, pt_c, p_prev, use_pprev,
+                            alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure,
+                            scale, u_over_window, xw, x2pw, ptw, cJ, cG, cv, cf)
+            n_eval += NP
+            child_survives(rng, J, viol, feas, cJ, cv, cf, tie_rule, survival, take)
+            merge(take, X, J, G, viol, feas, cX, cJ, cG, cv, cf)
+            if memory_on:
+                aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
+
+        # --- decision and the window's record
+        n_feas = 0
+        for i in range(NP):
+            if feas[i]:
+                n_feas += 1
+        use_archive = memory_on and na > 0
+        if use_archive and set_archive:
+            ones = np.ones(na, np.bool_)
+            kc = choose(aJ, np.zeros(na), ones, na, rule, w1, w2, eta)
+            chosen = aX[kc].copy()
+            cj0, cj1 = aJ[kc, 0], aJ[kc, 1]
+            c_feas = True
+        else:
+            kc = choose(J, viol, feas, NP, rule, w1, w2, eta)
+            chosen = X[kc].copy()
+            cj0, cj1 = J[kc, 0], J[kc, 1]
+            c_feas = feas[kc]
+        if use_archive:
+            front_X = aX[:na].copy()
+            front_J = aJ[:na].copy()
+        else:
+            front_mask(J, feas, NP, fmask)
+            nfront = 0
+            for i in range(NP):
+                if fmask[i]:
+                    nfront += 1
+            front_X = np.empty((nfront, D))
+            front_J = np.empty((nfront, 2))
+            t = 0
+            for i in range(NP):
+                if fmask[i]:
+                    front_X[t] = X[i]
+                    front_J[t] = J[i]
+                    t += 1
+        iw = k - nw
+        win[0, iw] = cj0
+        win[1, iw] = cj1
+        win[2, iw] = front_X.shape[0]
+        win[3, iw] = n_feas
+        win[4, iw] = 1.0 if c_feas else 0.0
+        p_raw[k + 1] = chosen
+        if use_filter:
+            if fkind == FILT_EMA:
+                for j in range(6):
+                    p_applied[k + 1, j] = alpha * chosen[j] + (1.0 - alpha) * prev_applied[j]
+            else:
+                for j in range(6):
+                    p_applied[k + 1, j] = alpha * chosen[j] + (1.0 - alpha) * prev_raw[j]
+        else:
+            p_applied[k + 1] = chosen
+        filter_started = True
+
+        # --- the control actually applied, eq. (2) with p_applied
+        pa = p_applied[k + 1]
+        u[k + 1] = control_u(pa[0], pa[1], pa[2], pa[3], pa[4], pa[5], yc[1], yc[2], x2_prev, pt_c, acc_mode, dt,
+                             kp, kd, w_ref, sign)
+        if not np.isfinite(u[k + 1]):
+            diverged = True
+            break
+    return x, y, u, p_applied, p_raw, win, front_X, front_J, n_eval, diverged
