@@ -16,6 +16,8 @@ from types import ModuleType
 
 FAMILY_MODULES: dict[str, str] = {
     "dc_motor": "motorde.experiments.dc_motor_family",
+    "benchmarks": "motorde.experiments.benchmarks_family",
+    "cvt": "motorde.experiments.cvt_family",
 }
 
 

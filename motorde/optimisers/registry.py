@@ -16,3 +16,13 @@ ONLINE_OPTIMISERS: dict[str, tuple[Callable, dict]] = {}
 def online_optimiser(name: str, cfg: dict, params: dict):
     factory, _ = ONLINE_OPTIMISERS[name]
     return factory(cfg, params)
+
+
+def _register_builtin() -> None:
+    # Imported here, after ONLINE_OPTIMISERS exists, so nsga2/pso never import this module back.
+    from motorde.optimisers import nsga2, pso
+    ONLINE_OPTIMISERS["nsga2"] = (nsga2.nsga2_factory, nsga2.PARAMS_SCHEMA)
+    ONLINE_OPTIMISERS["pso"] = (pso.pso_factory, pso.PARAMS_SCHEMA)
+
+
+_register_builtin()

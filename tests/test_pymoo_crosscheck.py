@@ -1,0 +1,107 @@
+"""Cross-check against pymoo (test-only reference): NSGA-II quality and the indicators.
+
+* On ZDT1-3 (30 variables) at 5,000 and 25,000 evaluations, the median hypervolume over 10
+  seeds of our NSGA-II's final non-dominated set is within 3 % of pymoo's NSGA-II configured
+  as Deb et al. 2002: the same operators (SBX eta_c = 20, p_c = 0.9, per-variable 0.5;
+  polynomial mutation eta_m = 20, p_m = 1/D on every child), NP = 100, the crowded-comparison
+  tournament (rank, then crowding: pymoo's ``comp_by_rank_and_crowding``) and no duplicate
+  elimination (so both spend exactly NP evaluations per generation on new children).
+* Exception, ZDT2 at 5,000 evaluations: about a third of the runs of *either* implementation
+  end with hypervolume 0 (the population has not reached the reference box), so the median of
+  10 runs moves by ~15 % between seed sets of the same implementation. That case uses 30
+  seeds, where the median sits in the dense part of the distribution (docs/reproduction-exp4.md).
+* Our exact hypervolume and IGD equal pymoo's HV and IGD on the same point sets to 1e-9.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pymoo = pytest.importorskip("pymoo")
+
+from pymoo.algorithms.moo.nsga2 import NSGA2  # noqa: E402
+from pymoo.indicators.hv import HV  # noqa: E402
+from pymoo.indicators.igd import IGD  # noqa: E402
+from pymoo.operators.crossover.sbx import SBX  # noqa: E402
+from pymoo.operators.mutation.pm import PM  # noqa: E402
+from pymoo.optimize import minimize  # noqa: E402
+from pymoo.problems import get_problem  # noqa: E402
+
+from motorde.analysis.indicators import hypervolume_2d, igd  # noqa: E402
+from motorde.core.problem import evaluate_population  # noqa: E402
+from motorde.optimisers.nsga2 import NSGA2Settings, nsga2_optimise  # noqa: E402
+from motorde.optimisers.pareto import nondominated_mask  # noqa: E402
+from motorde.problems.benchmarks import make_problem, pareto_front, reference_point  # noqa: E402
+
+NP = 100
+SEEDS = range(10)
+TOLERANCE = 0.03
+
+
+def ours_front(name: str, evaluations: int, seed: int) -> np.ndarray:
+    """Objectives (K, 2) of our NSGA-II's final non-dominated set."""
+    problem = make_problem(name, 30)
+    rng = np.random.default_rng(seed)
+    pop = evaluate_population(problem, rng.random((NP, 30)), "magnitude")
+    s = NSGA2Settings(NP=NP, G_max=evaluations // NP - 1, violation_measure="magnitude")
+    pop, _ = nsga2_optimise(problem, pop, None, rng, s)
+    return pop.J[nondominated_mask(pop.J)]
+
+
+def pymoo_front(name: str, evaluations: int, seed: int) -> np.ndarray:
+    algorithm = NSGA2(pop_size=NP, crossover=SBX(eta=20, prob=0.9, prob_var=0.5),
+                      mutation=PM(eta=20, prob=1.0), eliminate_duplicates=False)
+    algorithm.tournament_type = "comp_by_rank_and_crowding"  # Deb et al. 2002's crowded comparison
+    res = minimize(get_problem(name, n_var=30), algorithm, ("n_eval", evaluations), seed=seed, verbose=False)
+    return np.atleast_2d(res.F)
+
+
+def median_hv(make, name: str, evaluations: int, seeds=SEEDS) -> float:
+    ref = reference_point(name)
+    return float(np.median([hypervolume_2d(make(name, evaluations, s), ref) for s in seeds]))
+
+
+def _check(name: str, evaluations: int, seeds=SEEDS) -> None:
+    ours = median_hv(ours_front, name, evaluations, seeds)
+    theirs = median_hv(pymoo_front, name, evaluations, seeds)
+    assert abs(ours - theirs) <= TOLERANCE * theirs, (name, evaluations, ours, theirs)
+
+
+@pytest.mark.parametrize("name", ["zdt1", "zdt3"])
+def test_nsga2_matches_pymoo_at_5000_evaluations(name):
+    _check(name, 5000)
+
+
+@pytest.mark.slow
+def test_nsga2_matches_pymoo_on_zdt2_at_5000_evaluations_30_seeds():
+    _check("zdt2", 5000, range(30))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["zdt1", "zdt2", "zdt3"])
+def test_nsga2_matches_pymoo_at_25000_evaluations(name):
+    _check(name, 25000)
+
+
+def _point_sets():
+    rng = np.random.default_rng(12345)
+    sets = []
+    for name in ("zdt1", "zdt3", "tnk", "srn"):
+        F = pareto_front(name, 500)
+        lo, hi = F.min(axis=0), F.max(axis=0)
+        # noisy, partly dominated, partly outside-the-reference-box points around the front
+        P = F[rng.choice(len(F), 60)] + rng.normal(0, 0.05, (60, 2)) * (hi - lo)
+        P = np.concatenate([P, lo + rng.random((40, 2)) * 1.3 * (hi - lo)])
+        sets.append(pytest.param(name, P, F, id=name))
+    return sets
+
+
+@pytest.mark.parametrize("name,P,F", _point_sets())
+def test_hypervolume_equals_pymoo(name, P, F):
+    ref = reference_point(name)
+    assert hypervolume_2d(P, ref) == pytest.approx(HV(ref_point=ref)(P), abs=1e-9, rel=1e-12)
+
+
+@pytest.mark.parametrize("name,P,F", _point_sets())
+def test_igd_equals_pymoo(name, P, F):
+    assert igd(P, F) == pytest.approx(IGD(F)(P), abs=1e-9, rel=1e-12)
