@@ -149,10 +149,6 @@ def load_results(results_dir: Path, warnings: list[str] | None = None) -> dict[s
         if df is None:
             warnings.append(f"{exp_dir.name}: no runs found")
             continue
-        missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
-        if missing:
-            warnings.append(f"{exp_dir.name}: {source} lacks column(s) {', '.join(missing)}; skipped")
-            continue
         cfg = {}
         rc = exp_dir / "resolved_config.yaml"
         if rc.exists():
@@ -160,6 +156,12 @@ def load_results(results_dir: Path, warnings: list[str] | None = None) -> dict[s
                 cfg = yaml.safe_load(rc.read_text()) or {}
             except (OSError, yaml.YAMLError):
                 warnings.append(f"{exp_dir.name}: resolved_config.yaml unreadable")
+        # Other families (CVT, benchmarks) share only the common columns.
+        required = REQUIRED_COLUMNS if str(cfg.get("family", "dc_motor")) == "dc_motor" else REQUIRED_COLUMNS[:4]
+        missing = [c for c in required if c not in df.columns]
+        if missing:
+            warnings.append(f"{exp_dir.name}: {source} lacks column(s) {', '.join(missing)}; skipped")
+            continue
         df = _coerce(df)
         dup = df.duplicated(["algorithm", "variant", "seed"], keep="last")
         if dup.any():
@@ -434,13 +436,33 @@ def _cvt_claims(results_dir: Path, out_dir: Path, experiments: dict[str, Experim
         return []
 
 
+def benchmark_tables(others: dict[str, Experiment]) -> list[Table]:
+    """Median hypervolume and IGD per problem and optimiser for static benchmark experiments."""
+    tables = []
+    for name, exp in others.items():
+        if exp.family != "benchmarks":
+            continue
+        df = exp.runs
+        keys = [c for c in ("problem", "algorithm", "variant") if c in df.columns]
+        metrics = [c for c in ("hypervolume", "igd") if c in df.columns]
+        if not metrics:
+            continue
+        frame = df.groupby(keys, sort=False)[metrics].agg(["median", "min", "max", "count"])
+        frame.columns = [f"{m}_{a}" for m, a in frame.columns]
+        tables.append(Table(f"{name}_indicators", f"{name}: hypervolume and IGD over seeds (median, min, max)",
+                            frame.reset_index()))
+    return tables
+
+
 def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
                  figures: bool = True) -> ReportResult:
     from motorde.analysis import claims as claims_mod
 
     results_dir = Path(results_dir)
     warnings: list[str] = []
-    experiments = load_results(results_dir, warnings)
+    everything = load_results(results_dir, warnings)
+    experiments = {k: v for k, v in everything.items() if v.family == "dc_motor"}
+    others = {k: v for k, v in everything.items() if v.family != "dc_motor"}
     out_dir = Path(out) if out is not None else results_dir / "report"
     if out_dir.exists() and not out_dir.is_dir():
         raise UserError(f"--out {out_dir}: exists and is not a directory")
@@ -454,11 +476,11 @@ def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
     wil = wilcoxon_tables(comps)
     pcheck = pvalue_check_table()
     claim_rows = claims_mod.evaluate(experiments, summaries, comps)
-    claim_rows += _cvt_claims(results_dir, out_dir, experiments, warnings)
+    claim_rows += _cvt_claims(results_dir, out_dir, everything, warnings)
     claims_table = Table("claims", "Claims of the paper and their verdicts", pd.DataFrame(
         claim_rows, columns=["claim", "statement", "verdict", "evidence"] +
         sorted({k for r in claim_rows for k in r} - {"claim", "statement", "verdict", "evidence"})))
-    tables = [dq, *perf, *wil, pcheck, claims_table]
+    tables = [dq, *perf, *wil, pcheck, *benchmark_tables(others), claims_table]
     for t in tables:
         write_table(t, tdir)
     claims_table.frame.to_csv(out_dir / "claims.csv", index=False)
@@ -471,7 +493,7 @@ def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
     n_div = int(sum(r["diverged"] for r in dq.frame.to_dict("records")))
     if n_div:
         warnings.append(f"{n_div} diverged run(s) (see data_quality)")
-    _write_markdown(out_dir, results_dir, experiments, tables, claims_table, fig_paths, warnings)
+    _write_markdown(out_dir, results_dir, everything, tables, claims_table, fig_paths, warnings)
     return ReportResult(out_dir, tables, claim_rows, fig_paths, warnings, list(experiments))
 
 

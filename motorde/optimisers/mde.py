@@ -39,6 +39,9 @@ class DESettings:
     bounds_handling: str = "constraint"
     violation_measure: str = "count"
     current_to_rand_bin_base: str = "r3"
+    # CVT paper Sec. 4.3: F drawn per generation, uniformly in F_range, from the run's
+    # Generator. None (default) keeps the fixed F and draws nothing extra.
+    F_range: tuple[float, float] | None = None
 
 
 def mde_optimise(problem: Problem, pop: Population, archive: Population | None,
@@ -51,7 +54,8 @@ def mde_optimise(problem: Problem, pop: Population, archive: Population | None,
     for _ in range(s.G_max):
         if need_order:
             order = rank_positions(pop, s.ranking, weights, s.lp_eta)
-        U = trial_vectors(variant, pop.X, order, s.F, s.K, s.CR, rng)
+        F = s.F if s.F_range is None else float(rng.uniform(s.F_range[0], s.F_range[1]))
+        U = trial_vectors(variant, pop.X, order, F, s.K, s.CR, rng)
         U = repair(U, problem.lower, problem.upper, s.bounds_handling, rng)
         child = evaluate_population(problem, U, s.violation_measure)
         pop = merge(pop, child, child_survives(pop, child, rng, s.tie_rule, s.survival))

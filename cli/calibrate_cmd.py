@@ -1,0 +1,46 @@
+"""`motorde calibrate CONFIG`: refit the CVT constants the paper leaves out (docs/reproduction-cvt.md)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+
+def calibrate(
+    config: Path = typer.Argument(..., help="Calibration config (YAML), e.g. configs/cvt_calibration.yaml."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Folder for calibration.csv / calibration.yaml "
+                                       "(default: the config's out)."),
+) -> None:
+    """Fit rho, r_c, r_s, mu, J_eq and the Phi2 convention on Table IV's odd rows; validate on the rest."""
+    import pandas as pd
+    import yaml
+    from rich.console import Console
+
+    from motorde.core.errors import UserError
+    from motorde.experiments.config import load_yaml
+    from motorde.experiments.cvt_calibration import SCHEMA, calibrate as run_calibration
+    from motorde.experiments.cvt_family import published
+    from motorde.experiments.schema import Field, resolve
+
+    console = Console(stderr=True)
+    try:
+        raw = load_yaml(config)
+        schema = {"experiment": Field(str, "cvt_calibration", "Name."), "description": Field(str, "", "Free text."),
+                  "out": Field(str, "results", "Results directory."), "calibration": SCHEMA}
+        cfg = resolve(schema, raw)
+    except UserError as exc:
+        console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        raise typer.Exit(2)
+    res = run_calibration(published(), cfg["calibration"])
+    folder = Path(out) if out else Path(cfg["out"]) / cfg["experiment"]
+    folder.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(res.rows).to_csv(folder / "calibration.csv", index=False)
+    (folder / "calibration.yaml").write_text(yaml.safe_dump(
+        {"model": {**res.values, "phi2_half": res.phi2_half}, "cost": res.cost, "summary": res.summary},
+        sort_keys=False))
+    s = res.summary
+    console.print(f"calibrated: {res.values}, phi2_half={res.phi2_half}; held-out median |rel err| "
+                  f"Phi1 {100 * s['median_abs_rel_err_phi1_held_out']:.2f} %, Phi2 "
+                  f"{100 * s['median_abs_rel_err_phi2_held_out']:.2f} %; Table IV all feasible: "
+                  f"{s['table_IV_all_feasible']}; at bounds: {s['at_bounds']} -> {folder}", highlight=False)

@@ -1,0 +1,260 @@
+"""CVT tables (I-IV, published designs), figures and claims for `motorde stats`.
+
+``write_cvt_report(results_dir, out_dir)`` looks for experiments of family ``cvt`` under
+``results_dir`` (``<exp>/resolved_config.yaml`` + ``runs.csv``), writes
+``out_dir/tables/cvt_*.{csv,md,tex}`` and ``out_dir/figures/cvt_*.{png,pdf}`` and returns the
+claims rows ``{claim, description, paper, reproduced, verdict, evidence}``.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from motorde.experiments.cvt_family import DESIGN_COLUMNS, make_problem, published, resolve_config_defaults
+from motorde.optimisers.pareto import dominates, nondominated_mask
+from motorde.problems.cvt import constraints, hypervolume_2d
+
+
+def _fmt(v) -> str:
+    if isinstance(v, (float, np.floating)):
+        return "" if np.isnan(v) else f"{v:.6g}"
+    return str(v)
+
+
+def write_table(df: pd.DataFrame, stem: Path, caption: str = "") -> None:
+    """df as stem.csv, stem.md (pipe table) and stem.tex (tabular), no extra dependencies."""
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    df.to_csv(stem.with_suffix(".csv"), index=False)
+    cols = [str(c) for c in df.columns]
+    lines = ([f"<!-- {caption} -->"] if caption else []) + ["| " + " | ".join(cols) + " |",
+                                                            "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    stem.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    esc = lambda s: str(s).replace("_", r"\_").replace("%", r"\%").replace("&", r"\&")  # noqa: E731
+    tex = [r"\begin{table}[ht]\centering", r"\begin{tabular}{" + "l" * len(cols) + "}", r"\hline",
+           " & ".join(esc(c) for c in cols) + r" \\", r"\hline"]
+    tex += [" & ".join(esc(_fmt(v)) for v in row) + r" \\" for row in df.itertuples(index=False)]
+    tex += [r"\hline", r"\end{tabular}", rf"\caption{{{esc(caption)}}}", r"\end{table}"]
+    stem.with_suffix(".tex").write_text("\n".join(tex) + "\n")
+
+
+def _find(results_dir: Path) -> dict[str, tuple[dict, pd.DataFrame, Path]]:
+    """{'ga': ..., 'mde': ...}: (resolved cfg, runs frame, experiment folder) of CVT experiments."""
+    found: dict = {}
+    for cfg_path in sorted(Path(results_dir).glob("*/resolved_config.yaml")):
+        cfg = yaml.safe_load(cfg_path.read_text())
+        if not isinstance(cfg, dict) or cfg.get("family") != "cvt":
+            continue
+        runs = cfg_path.parent / "runs.csv"
+        if not runs.exists():
+            continue
+        df = pd.read_csv(runs)
+        if df.empty or "algorithm" not in df:
+            continue
+        for alg, key in (("goal_attainment", "ga"), ("mde", "mde")):
+            sub = df[df["algorithm"] == alg]
+            if len(sub) and key not in found:
+                found[key] = (cfg, sub.reset_index(drop=True), cfg_path.parent)
+    return found
+
+
+def _save(fig, stem: Path) -> None:
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(stem.with_suffix(".png"), dpi=130, bbox_inches="tight")
+    fig.savefig(stem.with_suffix(".pdf"), bbox_inches="tight")
+
+
+def _mde_fronts(exp_dir: Path, df: pd.DataFrame) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    out = []
+    for path in sorted((exp_dir / "runs").glob("mde__*.npz")):
+        key = path.stem.split("__")[-1]
+        match = df[df["run_key"].astype(str).str.startswith(key)] if "run_key" in df else df.iloc[:0]
+        if match.empty:
+            continue
+        with np.load(path) as z:
+            out.append((int(match["seed"].iloc[0]), z["front_J"], z["front_X"]))
+    return sorted(out, key=lambda t: t[0])
+
+
+def write_cvt_report(results_dir: Path, out_dir: Path) -> list[dict]:
+    """Write the CVT tables and figures; return the claims rows (empty if no CVT results)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    found = _find(Path(results_dir))
+    if not found:
+        return []
+    out_dir = Path(out_dir)
+    tables, figures = out_dir / "tables", out_dir / "figures"
+    pub = published()
+    cfg = (found.get("mde") or found.get("ga"))[0]
+    cfg = resolve_config_defaults(cfg)
+    problem = make_problem(cfg)
+    claims: list[dict] = []
+
+    # --- published designs re-evaluated under our model ---------------------------------
+    rows = [("I", r["name"], r["p"], r["phi"]) for r in pub["table_I"]] + \
+           [("IV", str(k + 1), r["p"], r["phi"]) for k, r in enumerate(pub["table_IV"])]
+    Xp = np.array([r[2] for r in rows], float)
+    ev = problem.evaluate(Xp)
+    feas = (ev.G <= 0).all(axis=1)
+    pubdf = pd.DataFrame({"table": [r[0] for r in rows], "N": Xp[:, 0], "m": Xp[:, 1], "h": Xp[:, 2],
+                          "e_max": Xp[:, 3], "Kp": Xp[:, 4], "Ki": Xp[:, 5],
+                          "phi1_paper": [r[3][0] for r in rows], "phi2_paper": [r[3][1] for r in rows],
+                          "phi1_model": ev.J[:, 0], "phi2_model": ev.J[:, 1], "feasible": feas})
+    pubdf["violated"] = [",".join(f"g{j + 1}" for j in np.flatnonzero(g > 0)) for g in ev.G]
+    pubdf["row"] = [r[1] for r in rows]
+    write_table(pubdf, tables / "cvt_published_designs",
+                "Published designs (Tables I, IV) re-evaluated under the calibrated model")
+    iv = pubdf["table"] == "IV"
+    rel = (pubdf[["phi1_model", "phi2_model"]].to_numpy() / pubdf[["phi1_paper", "phi2_paper"]].to_numpy() - 1)
+    held = iv.to_numpy() & ((np.arange(len(pubdf)) - len(pub['table_I'])) % 2 == 1)  # Table IV rows 2, 4, ...
+    claims.append({"claim": "cvt_model_calibration", "description": "Calibrated model reproduces Table IV's "
+                   "held-out objectives (median |rel err| <= 1 % Phi1, <= 3 % Phi2) and all 28 are feasible",
+                   "paper": "Table IV, 'All solutions are feasible'",
+                   "reproduced": f"median Phi1 {100 * np.median(np.abs(rel[held, 0])):.2f} %, Phi2 "
+                                 f"{100 * np.median(np.abs(rel[held, 1])):.2f} %; feasible {int(feas[iv].sum())}/28; "
+                                 f"Table I infeasible: {', '.join(pubdf.loc[~pubdf.feasible, 'row'] + ':' + pubdf.loc[~pubdf.feasible, 'violated'])}",
+                   "verdict": "reproduced" if (np.median(np.abs(rel[held, 0])) <= 0.01 and
+                                               np.median(np.abs(rel[held, 1])) <= 0.03 and feas[iv].all())
+                   else "not reproduced",
+                   "evidence": "tables/cvt_published_designs.csv"})
+
+    ga_pts = np.zeros((0, 2))
+    mde_merged = None
+    # --- goal attainment: Tables I and II -----------------------------------------------
+    if "ga" in found:
+        _, ga, _ = found["ga"]
+        t2 = ga[ga["variant"].str.startswith("table_II/")].copy()
+        paper_t2 = {f"table_II/run{r['run']:02d}": r for r in pub["table_II"]}
+        t2df = pd.DataFrame({
+            "run": [int(v.split("run")[-1]) for v in t2["variant"]], "start": t2["start"], "weights": t2["weights"],
+            "paper_outcome": [("converged" if paper_t2[v]["minutes"] else "diverged") for v in t2["variant"]],
+            "paper_minutes": [paper_t2[v]["minutes"] for v in t2["variant"]],
+            "converged": t2["converged"], "iterations": t2["iterations"], "wall_seconds": t2["wall_seconds"],
+            "phi1": t2["phi1"], "phi2": t2["phi2"], **{c: t2[c] for c in DESIGN_COLUMNS}})
+        write_table(t2df, tables / "cvt_table_II", "Table II: goal-attainment runs (ours vs paper)")
+        n_conv = int(t2df["converged"].sum())
+        claims.append({"claim": "cvt_ga_start_sensitivity", "description": "Goal attainment is sensitive to "
+                       "its start point", "paper": "2 of 10 Table II runs converge",
+                       "reproduced": f"{n_conv} of {len(t2df)} converge",
+                       "verdict": "reproduced" if n_conv <= 3 else "not reproduced",
+                       "evidence": "tables/cvt_table_II.csv"})
+        rnd = ga[ga["variant"].str.startswith("random/")]
+        if len(rnd):
+            claims.append({"claim": "cvt_ga_random_starts", "description": "Fraction of random feasible starts "
+                           "that converge (beyond the paper)", "paper": "n/a",
+                           "reproduced": f"{int(rnd['converged'].sum())}/{len(rnd)} converge",
+                           "verdict": "extension", "evidence": "runs.csv variants random/*"})
+        warm = ga[ga["variant"].str.startswith("warm/")]
+        if len(warm):
+            W = np.asarray(cfg["W"])
+            starts = np.array([json.loads(s) for s in warm["start"]])
+            lam_start = np.max(problem.evaluate(starts).J / W - 1.0, axis=1) / 0.5
+            improved = int((warm["lambda"].to_numpy() < lam_start - 1e-9).sum())
+            claims.append({"claim": "cvt_ga_warm_start", "description": "SQP warm-started from 10 MDE solutions "
+                           "cannot improve them", "paper": "unable to improve in all 10 cases",
+                           "reproduced": f"{improved}/10 end with a lower goal-attainment lambda than their start; "
+                                         f"{int(warm['converged'].sum())}/10 converge",
+                           "verdict": "reproduced" if improved == 0 else "not reproduced",
+                           "evidence": "runs.csv variants warm/*"})
+        # Table I: single-objective optima (best converged of each) and p_A, p_B (runs 1 and 6)
+        t1 = []
+        W_ours = []
+        for obj, name in (("phi1", "p1"), ("phi2", "p2")):
+            s = ga[(ga["objective"] == obj)]
+            s = s[s["converged"].astype(bool)] if s["converged"].astype(bool).any() else s
+            b = s.loc[s[obj].idxmin()]
+            W_ours.append(float(b[obj]))
+            t1.append({"design": name, **{c: b[c] for c in DESIGN_COLUMNS}, "phi1": b["phi1"], "phi2": b["phi2"]})
+        for run, name in ((1, "pA"), (6, "pB")):
+            b = t2[t2["variant"] == f"table_II/run{run:02d}"]
+            if len(b):
+                b = b.iloc[0]
+                t1.append({"design": name, **{c: b[c] for c in DESIGN_COLUMNS}, "phi1": b["phi1"], "phi2": b["phi2"]})
+        t1df = pd.DataFrame(t1)
+        paper_t1 = {r["name"]: r for r in pub["table_I"]}
+        t1df["phi1_paper"] = [paper_t1[d]["phi"][0] for d in t1df["design"]]
+        t1df["phi2_paper"] = [paper_t1[d]["phi"][1] for d in t1df["design"]]
+        t1df["p_paper"] = [json.dumps(paper_t1[d]["p"]) for d in t1df["design"]]
+        t1df["phi1_N"] = t1df["phi1"] / W_ours[0]
+        t1df["phi2_N"] = t1df["phi2"] / W_ours[1]
+        write_table(t1df, tables / "cvt_table_I", "Table I: single-objective optima and goal-attainment solutions")
+        Wp = np.array(pub["W"])
+        claims.append({"claim": "cvt_W", "description": "Normalisation W from the two single-objective optima",
+                       "paper": f"W = {Wp.tolist()}",
+                       "reproduced": f"W = [{W_ours[0]:.4f}, {W_ours[1]:.4f}] (rel. diff "
+                                     f"{100 * (W_ours[0] / Wp[0] - 1):+.1f} %, {100 * (W_ours[1] / Wp[1] - 1):+.2f} %)",
+                       "verdict": "reproduced" if abs(W_ours[1] / Wp[1] - 1) < 0.03 and abs(W_ours[0] / Wp[0] - 1) < 0.03
+                       else "partly reproduced", "evidence": "tables/cvt_table_I.csv"})
+        conv = ga[(ga["objective"] == "goal") & ga["converged"].astype(bool)]
+        ga_pts = np.unique(np.round(conv[["phi1", "phi2"]].to_numpy(float) / [1e-5, 1e-2]) * [1e-5, 1e-2], axis=0)
+
+    # --- MDE: Tables III and IV, fronts -----------------------------------------------
+    if "mde" in found:
+        mcfg, mde, exp_dir = found["mde"]
+        pt3 = pub["table_III"]
+        t3 = pd.DataFrame({"seed": mde["seed"], "n_nondominated": mde["n_nondominated"],
+                           "hypervolume": mde["hypervolume"], "CR": mde["CR"], "wall_seconds": mde["wall_seconds"]})
+        write_table(t3, tables / "cvt_table_III", f"Table III: non-dominated solutions per MDE run (paper mean "
+                    f"{np.mean(pt3['n_nondominated']):.1f} in {np.mean(pt3['hours']):.2f} h)")
+        fronts = _mde_fronts(exp_dir, mde)
+        ref = np.asarray(mcfg.get("hypervolume_ref", [1.3, 1400.0]), float)
+        if fronts:
+            J = np.concatenate([f[1] for f in fronts])
+            X = np.concatenate([f[2] for f in fronts])
+            nd = nondominated_mask(J)
+            order = np.argsort(J[nd, 0])
+            mde_merged = J[nd][order]
+            t4 = pd.DataFrame(X[nd][order], columns=list(DESIGN_COLUMNS))
+            t4["phi1"], t4["phi2"] = mde_merged[:, 0], mde_merged[:, 1]
+            write_table(t4, tables / "cvt_table_IV", "Table IV: merged non-dominated set of all MDE runs")
+            fig, ax = plt.subplots(figsize=(6, 4.5))
+            for seed, Jf, _ in fronts:
+                ax.plot(*Jf[np.argsort(Jf[:, 0])].T, ".", ms=4, label=f"seed {seed}")
+            ax.set_xlabel(r"$\Phi_1$"), ax.set_ylabel(r"$\Phi_2$"), ax.set_title("MDE fronts per run (cf. Fig. 4)")
+            ax.legend(fontsize=6, ncol=2)
+            _save(fig, figures / "cvt_fronts")
+            plt.close(fig)
+            fig, ax = plt.subplots(figsize=(6, 4.5))
+            ax.plot(*mde_merged.T, "o-", ms=4, label="merged MDE front (ours)")
+            pj = pubdf.loc[iv, ["phi1_model", "phi2_model"]].to_numpy()
+            ax.plot(*pj.T, "s", mfc="none", label="Table IV designs, our model")
+            ax.plot(*pubdf.loc[iv, ["phi1_paper", "phi2_paper"]].to_numpy().T, "x", label="Table IV, as printed")
+            if len(ga_pts):
+                ax.plot(*ga_pts.T, "*", ms=12, label="goal attainment (ours)")
+            ax.set_xlabel(r"$\Phi_1$"), ax.set_ylabel(r"$\Phi_2$"), ax.set_title("Merged front (cf. Fig. 5)")
+            ax.legend(fontsize=7)
+            _save(fig, figures / "cvt_merged_front")
+            plt.close(fig)
+            hv_ours = hypervolume_2d(mde_merged, ref)
+            hv_pub = hypervolume_2d(pj[feas[iv.to_numpy()]], ref)
+            write_table(pd.DataFrame([{"set": "merged MDE front (ours)", "hypervolume": hv_ours, "ref": json.dumps(ref.tolist())},
+                                      {"set": "Table IV re-evaluated", "hypervolume": hv_pub, "ref": json.dumps(ref.tolist())}]),
+                        tables / "cvt_hypervolume", "Hypervolume, same reference point")
+            claims.append({"claim": "cvt_mde_hypervolume", "description": "Our merged MDE front vs the published "
+                           "Table IV designs re-evaluated under our model (same reference point)", "paper": "n/a",
+                           "reproduced": f"HV ours {hv_ours:.2f} vs published {hv_pub:.2f}",
+                           "verdict": "extension", "evidence": "tables/cvt_hypervolume.csv"})
+            if len(ga_pts):
+                dominated = [bool(dominates(mde_merged, g[None, :]).any()) for g in ga_pts]
+                claims.append({"claim": "cvt_ga_nondominated", "description": "Goal-attainment solutions are "
+                               "non-dominated with respect to the MDE front", "paper": "they are part of the front",
+                               "reproduced": f"{len(ga_pts) - sum(dominated)}/{len(ga_pts)} distinct GA solutions "
+                                             "non-dominated by the merged MDE front",
+                               "verdict": "reproduced" if not any(dominated) else "not reproduced",
+                               "evidence": "figures/cvt_merged_front.png"})
+        n_ok = int((mde["n_nondominated"] > 0).sum())
+        claims.append({"claim": "cvt_mde_feasible_front", "description": "MDE reaches a feasible front in every run",
+                       "paper": "10/10 runs, 18.5 solutions per run",
+                       "reproduced": f"{n_ok}/{len(mde)} runs, {mde['n_nondominated'].mean():.1f} solutions per run, "
+                                     f"{mde['wall_seconds'].mean():.1f} s per run",
+                       "verdict": "reproduced" if n_ok == len(mde) else "not reproduced",
+                       "evidence": "tables/cvt_table_III.csv"})
+    return claims

@@ -1,0 +1,55 @@
+"""CVT problem: constraints on hand-checked designs, sensitivity gradients, hypervolume."""
+import numpy as np
+import pytest
+
+from motorde.plants.cvt import CVTParams, sensitivities, simulate
+from motorde.problems.cvt import constraint_jacobian, constraints, hypervolume_2d
+
+P = CVTParams(dt=2e-3, rho=1000.0, r_c=0.2005, r_s=0.05, J_eq=1e-8, mu=0.3, phi2_half=True)
+# N=20, m=0.002, h=0.02, e_max=0.06, Kp=5, KI=0.1 -> mN = 0.04; values below by hand from eq. (23)
+X = np.array([20.0, 0.002, 0.02, 0.06, 5.0, 0.1])
+G_HAND = [0.01 - 0.002 * 17.5, 6 - 10, 10 - 12, 0.04 - 0.06, 0.06 - 0.1, 12 - 20, 0.0,
+          0.02 - (0.2005 - np.sqrt(2) * 0.1), 0.0254 - 0.04]
+
+
+@pytest.mark.parametrize("k", range(9))
+def test_constraint_value_by_hand(k):
+    assert constraints(X[None, :], 0.2005)[0, k] == pytest.approx(G_HAND[k], abs=1e-12)
+
+
+def test_table_I_p1_violates_g4():
+    p1 = np.array([38, 0.0017, 0.02, 0.0636, 10.0, 1.0])  # mN = 0.0646 > e_max
+    assert constraints(p1[None, :], 0.3)[0, 3] > 0
+
+
+def test_table_I_p2_violates_g5():
+    p2 = np.array([13.4459, 0.0019, 0.02, 0.0826, 5.0, 0.01])  # e_max / mN = 3.23 > 2.5
+    assert constraints(p2[None, :], 0.3)[0, 4] > 0
+
+
+def test_constraint_jacobian_matches_central_differences():
+    J = constraint_jacobian(X)
+    fd = np.empty_like(J)
+    for j in range(6):
+        h = 1e-7 * max(abs(X[j]), 1e-3)
+        e = np.zeros(6); e[j] = h
+        fd[:, j] = (constraints((X + e)[None], 0.2005)[0] - constraints((X - e)[None], 0.2005)[0]) / (2 * h)
+    assert np.allclose(J, fd, rtol=1e-6, atol=1e-6)
+
+
+def test_sensitivities_match_finite_differences_without_events():
+    # a relative step of 3e-7 moves no theta_R wrap / grid kink (1e-6 already does for N, Kp: the
+    # jump-term gap, docs/reproduction-cvt.md) and is above round-off: the plain sensitivity is exact there
+    x = np.array([28.843277, 0.001764, 0.020282, 0.055027, 5.024443, 0.017157])
+    S = sensitivities(x, P)[0]
+    fd = np.empty_like(S)
+    for j in range(6):
+        h = 3e-7 * abs(x[j])
+        e = np.zeros(6); e[j] = h
+        fd[:, j] = (simulate((x + e)[None], P)[0] - simulate((x - e)[None], P)[0]) / (2 * h)
+    assert np.allclose(S, fd, rtol=1e-4)
+
+
+def test_hypervolume_of_two_points_by_hand():
+    # points (1, 3), (2, 1), ref (4, 4): 3*1 + 2*2 = 7
+    assert hypervolume_2d(np.array([[1.0, 3.0], [2.0, 1.0]]), np.array([4.0, 4.0])) == pytest.approx(7.0)
