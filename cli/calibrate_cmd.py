@@ -19,16 +19,12 @@ def calibrate(
 
     from motorde.core.errors import UserError
     from motorde.experiments.config import load_yaml
-    from motorde.experiments.cvt_calibration import SCHEMA, calibrate as run_calibration
+    from motorde.experiments.cvt_calibration import calibrate as run_calibration, resolve_calibration_config
     from motorde.experiments.cvt_family import published
-    from motorde.experiments.schema import Field, resolve
 
     console = Console(stderr=True)
     try:
-        raw = load_yaml(config)
-        schema = {"experiment": Field(str, "cvt_calibration", "Name."), "description": Field(str, "", "Free text."),
-                  "out": Field(str, "results", "Results directory."), "calibration": SCHEMA}
-        cfg = resolve(schema, raw)
+        cfg = resolve_calibration_config(load_yaml(config))
     except UserError as exc:
         console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
         raise typer.Exit(2)

@@ -5,6 +5,7 @@ what is allowed, and exit with status 2; nothing in the results folder is touche
 """
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 from typing import List, Optional
@@ -25,6 +26,10 @@ def fail(message: str, code: int = 2) -> None:
     raise typer.Exit(code)
 
 
+def _terminate(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 @app.command()
 def run(
     config: Path = typer.Argument(..., help="Experiment config (YAML)."),
@@ -37,46 +42,80 @@ def run(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (backend dask)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
 ) -> None:
-    """Run every (algorithm, variant, seed) of CONFIG, skipping finished runs."""
-    from motorde.experiments.runner import prepare, run_experiment
+    """Run every (sweep point, algorithm, variant, seed) of CONFIG, skipping finished runs.
+
+    The config is validated first (same check as `motorde validate`); nothing is written
+    unless it passes. Ctrl-C keeps every finished run; re-running the command resumes.
+    """
+    from motorde.experiments.runner import BatchInterrupted, plan, run_experiment
 
     try:
-        cfg = prepare(config, out=out, seeds=seeds, jobs=jobs, backend=backend, scheduler=scheduler)
+        points = plan(config, variants=variant or None, out=out, seeds=seeds, jobs=jobs, backend=backend,
+                      scheduler=scheduler)
     except UserError as exc:
         fail(str(exc))
+    label = points[0][0].name if len(points) == 1 else f"{points[0][0].name.split('__')[0]} ({len(points)} points)"
     columns = [TextColumn("[bold]{task.fields[exp]}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("eta"), TimeRemainingColumn(), TextColumn("{task.description}")]
     with Progress(*columns, console=console, disable=quiet, transient=False) as bar:
-        task = bar.add_task("", total=None, exp=cfg["experiment"])
+        task = bar.add_task("", total=None, exp=label)
 
-        def progress(done: int, total: int, label: str) -> None:
-            bar.update(task, completed=done, total=total, description=label)
+        def progress(done: int, total: int, text: str) -> None:
+            bar.update(task, completed=done, total=total, description=text)
 
+        previous = signal.signal(signal.SIGTERM, _terminate)  # SIGTERM (e.g. a cluster's scheduler) ends like Ctrl-C
         try:
             report = run_experiment(config, out=out, seeds=seeds, variants=variant or None, jobs=jobs, force=force,
                                     backend=backend, scheduler=scheduler, progress=progress)
         except UserError as exc:
             fail(str(exc))
+        except BatchInterrupted as exc:
+            r = exc.report
+            bar.stop()
+            console.print(f"interrupted: {r.executed} run(s) finished in this batch and kept; "
+                          f"{r.skipped} were already finished; {len(r.frame)} row(s) in runs.csv. "
+                          "Run the same command again to resume.", highlight=False, soft_wrap=True)
+            raise typer.Exit(130)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+    where = report.out_dir / "runs.csv" if not report.points or len(report.points) == 1 else \
+        f"{len(report.points)} sweep folders under {report.out_dir}"
+    elsewhere = f" ({report.finished_elsewhere} by another process)" if report.finished_elsewhere else ""
     console.print(f"{report.experiment}: {report.executed} run(s) executed, {report.skipped} finished run(s) "
-                  f"skipped, {len(report.frame)} row(s) in {report.out_dir / 'runs.csv'} "
-                  f"({report.wall_seconds:.1f} s)", highlight=False)
+                  f"skipped{elsewhere}, {len(report.frame)} row(s) in {where} "
+                  f"({report.wall_seconds:.1f} s)", highlight=False, soft_wrap=True)
     if "diverged" in report.frame and report.frame["diverged"].astype(bool).any():
         n = int(report.frame["diverged"].astype(bool).sum())
-        console.print(f"[yellow]warning:[/] {n} run(s) diverged (see the diverged column)")
+        console.print(f"[yellow]warning:[/] {n} run(s) diverged (see the diverged column)", soft_wrap=True)
 
 
 @app.command()
 def validate(configs: List[Path] = typer.Argument(..., help="Config files to check.")) -> None:
-    """Check configs without running anything; exit 2 on the first error."""
-    from motorde.experiments.runner import expand, prepare
+    """Check configs without running or writing anything; one line per error, exit 2 if any fails."""
+    from motorde.experiments.runner import plan
 
+    from motorde.experiments.config import load_yaml
+    from motorde.experiments.cvt_calibration import is_calibration_config, resolve_calibration_config
+
+    failed = False
     for path in configs:
         try:
-            cfg = prepare(path)
-            n = len(expand(cfg))
+            raw = load_yaml(path)
+            if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
+                resolve_calibration_config(raw)
+                console.print(f"{path}: ok (cvt calibration)", highlight=False, soft_wrap=True)
+                continue
+            points = plan(path)
         except UserError as exc:
-            fail(f"{path}: {exc}")
-        console.print(f"{path}: ok ({cfg['family']}, {n} runs)", highlight=False)
+            console.print(f"[bold red]error:[/] {path}: {exc}", highlight=False, soft_wrap=True)
+            failed = True
+            continue
+        n = sum(len(specs) for _, specs in points)
+        family = points[0][0].cfg["family"]
+        grid = f", {len(points)} sweep points" if len(points) > 1 or points[0][0].labels else ""
+        console.print(f"{path}: ok ({family}, {n} runs{grid})", highlight=False, soft_wrap=True)
+    if failed:
+        raise typer.Exit(2)
 
 
 @app.command()
@@ -94,6 +133,14 @@ def options(family: str = typer.Argument("dc_motor", help="Family whose keys to 
     for key, default, doc in describe({**common_schema(tuple(FAMILY_MODULES)), **get_family(family).SCHEMA}):
         table.add_row(key, default, doc)
     Console().print(table)
+
+
+from motorde_cli.stats_cmd import stats  # noqa: E402
+app.command()(stats)
+
+
+from motorde_cli.calibrate_cmd import calibrate  # noqa: E402
+app.command()(calibrate)
 
 
 def main() -> None:  # pragma: no cover - console entry

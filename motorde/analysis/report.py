@@ -436,6 +436,34 @@ def _cvt_claims(results_dir: Path, out_dir: Path, experiments: dict[str, Experim
         return []
 
 
+def sweep_tables(experiments: dict[str, Experiment]) -> list[Table]:
+    """One table per swept base experiment: mean_abs_error per sweep point, algorithm and variant.
+
+    Sweep points are experiments whose resolved config holds ``sweep_point`` (issue 7); they are
+    grouped by the part of the name before the first ``__``.
+    """
+    groups: dict[str, list[Experiment]] = {}
+    for exp in experiments.values():
+        if exp.config.get("sweep_point"):
+            groups.setdefault(exp.name.split("__")[0], []).append(exp)
+    tables = []
+    for base, members in groups.items():
+        rows = []
+        for exp in members:
+            point = {k: (v if not isinstance(v, (list, dict)) else json.dumps(v))
+                     for k, v in exp.config["sweep_point"].items()}
+            for (alg, var), g in exp.runs.groupby(["algorithm", "variant"], sort=False):
+                e = g["mean_abs_error"].to_numpy(float)
+                fin = e[np.isfinite(e)]
+                rows.append({**point, "algorithm": alg, "variant": var, "runs": len(g),
+                             "diverged": int(g["diverged"].sum()),
+                             "mean_abs_error": float(fin.mean()) if fin.size else np.inf,
+                             "best": float(fin.min()) if fin.size else np.inf,
+                             "worst": float(fin.max()) if fin.size else np.inf})
+        tables.append(Table(f"sweep_{base}", f"{base}: mean_abs_error per sweep point", pd.DataFrame(rows)))
+    return tables
+
+
 def benchmark_tables(others: dict[str, Experiment]) -> list[Table]:
     """Median hypervolume and IGD per problem and optimiser for static benchmark experiments."""
     tables = []
@@ -480,7 +508,7 @@ def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
     claims_table = Table("claims", "Claims of the paper and their verdicts", pd.DataFrame(
         claim_rows, columns=["claim", "statement", "verdict", "evidence"] +
         sorted({k for r in claim_rows for k in r} - {"claim", "statement", "verdict", "evidence"})))
-    tables = [dq, *perf, *wil, pcheck, *benchmark_tables(others), claims_table]
+    tables = [dq, *perf, *wil, pcheck, *sweep_tables(experiments), *benchmark_tables(others), claims_table]
     for t in tables:
         write_table(t, tdir)
     claims_table.frame.to_csv(out_dir / "claims.csv", index=False)

@@ -2,8 +2,13 @@
 from __future__ import annotations
 
 import copy
+import difflib
 import hashlib
+import itertools
 import json
+import math
+import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -24,19 +29,22 @@ RESULTS_VERSION = 1
 def common_schema(family_names: tuple[str, ...]) -> dict:
     return {
         "experiment": Field(str, REQUIRED, "Name of the experiment; results go to <out>/<experiment>/.",
-                            check=lambda s: None if s and all(c.isalnum() or c in "-_." for c in s)
-                            else "a name of letters, digits, '-', '_' or '.'"),
+                            check=lambda s: None if s and s[0].isalnum() and all(c.isalnum() or c in "-_." for c in s)
+                            else "a name of letters, digits, '-', '_' or '.', starting with a letter or digit"),
         "family": Field(str, "dc_motor", "Which model family the experiment belongs to.", choices=family_names),
         "description": Field(str, "", "Free text."),
         "seeds": Field(int, 30, "Number of independent runs; run i uses SeedSequence child i.", low=1, high=100000),
         "base_seed": Field(int, 20171029, "Entropy of the root SeedSequence (shared by all experiments, so "
                            "run i starts alike everywhere: common random numbers).", low=0),
-        "jobs": Field(int, 1, "Parallel worker processes (joblib); -1 = all cores.", low=-1, high=4096),
+        "jobs": Field(int, 1, "Parallel worker processes (joblib); -1 = all cores. Ignored by backend dask "
+                      "(the cluster's threads decide).", low=-1, high=4096,
+                      check=lambda n: "a positive number of workers, or -1 for all cores" if n == 0 else None),
         "backend": Field(str, "loky", "joblib backend.", choices=BACKENDS),
         "scheduler": Field(str, None, "Dask scheduler address for backend dask.", nullable=True),
         "out": Field(str, "results", "Results directory."),
         "algorithms": Field(list, REQUIRED, "Algorithms (and their variants) to run."),
-        "sweep": Field(dict, {}, "Grid of config keys to sweep: {dotted.key: [values]}."),
+        "sweep": Field(dict, {}, "Grid of config keys to sweep: {dotted.key: [values]}; every point of the "
+                       "grid runs as experiment <experiment>__<key>=<value>... in its own folder."),
     }
 
 
@@ -59,18 +67,236 @@ def load_yaml(path: str | Path) -> dict:
     return data
 
 
-def resolve_config(raw: dict) -> dict:
-    """Validate a raw config (all families) and fill in defaults. Raises ConfigError."""
-    raw = copy.deepcopy(raw)
+def _resolve_one(raw: dict) -> dict:
     fam_name = raw.get("family", "dc_motor")
-    if fam_name not in FAMILY_MODULES:
+    if not isinstance(fam_name, str) or fam_name not in FAMILY_MODULES:
         raise ConfigError("family", fam_name, "one of " + ", ".join(FAMILY_MODULES))
     fam = get_family(fam_name)
     schema = {**common_schema(tuple(FAMILY_MODULES)), **fam.SCHEMA}
     cfg = resolve(schema, raw)
+    _check_names(cfg["algorithms"])
     cfg["algorithms"] = fam.resolve_algorithms(cfg["algorithms"])
     fam.check(cfg)
+    if cfg["backend"] == "dask" and not cfg["scheduler"]:
+        raise ConfigError("scheduler", cfg["scheduler"], "a Dask scheduler address such as tcp://host:8786 "
+                          "(backend dask needs one: --scheduler or the scheduler key)")
     return cfg
+
+
+def _check_names(entries: list) -> None:
+    """Names in ``algorithms:`` must be strings before a family looks them up (YAML lets them be
+    lists or mappings, which no lookup table can hash)."""
+    for i, entry in enumerate(entries):
+        if isinstance(entry, dict):
+            if "name" in entry and not isinstance(entry["name"], str):
+                raise ConfigError(f"algorithms[{i}].name", entry["name"], "an algorithm name (a string)")
+            for j, v in enumerate(entry.get("variants") or [] if isinstance(entry.get("variants"), list) else []):
+                if isinstance(v, dict) and "name" in v and not isinstance(v["name"], str):
+                    raise ConfigError(f"algorithms[{i}].variants[{j}].name", v["name"], "a variant name (a string)")
+        elif not isinstance(entry, str):
+            raise ConfigError(f"algorithms[{i}]", entry, "an algorithm name or a mapping with key name")
+
+
+def resolve_config(raw: dict) -> dict:
+    """Validate a raw config (all families, sweep included) and fill in defaults. Raises ConfigError."""
+    return resolve_points(raw)[0]
+
+
+def resolve_points(raw: dict) -> tuple[dict, list["SweepPoint"]]:
+    """Validate ``raw`` and expand its ``sweep:`` grid.
+
+    Returns the resolved base config and the points to run: without a sweep, one point (the
+    config itself, no labels); with one, every grid point, each resolved on its own.
+    """
+    raw = copy.deepcopy(raw)
+    cfg = _resolve_one(raw)
+    if not cfg["sweep"]:
+        return cfg, [SweepPoint(cfg["experiment"], {}, cfg)]
+    return cfg, expand_sweep(raw, cfg)
+
+
+# --- parameter sweeps ---------------------------------------------------------------------------
+
+NOT_SWEEPABLE = set(EXECUTION_KEYS) | {"experiment", "family", "sweep", "algorithms"}
+MAX_SWEEP_POINTS = 100_000
+_INDEXED = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One point of a sweep grid: its stable name, the swept values (by canonical key), its config."""
+
+    name: str
+    labels: dict
+    cfg: dict
+
+
+def _leaves(schema: dict, prefix: str = "") -> dict[str, Field]:
+    out = {}
+    for key, spec in schema.items():
+        full = f"{prefix}.{key}" if prefix else key
+        if isinstance(spec, Field):
+            out[full] = spec
+        else:
+            out.update(_leaves(spec, full))
+    return out
+
+
+def canonical_sweep_key(key: Any, schema: dict) -> str:
+    """The dotted path a swept key stands for (raises ConfigError naming ``sweep.<key>``).
+
+    Accepted: a dotted schema key (``optimiser.CR``), a leaf name that is unique in the schema
+    (``u_max`` -> ``controller.u_max``), ``F``/``K`` (every variant of algorithm mde), or an
+    indexed path into the algorithms list (``algorithms[0].variants[2].F``).
+    """
+    path = f"sweep.{key}"
+    if not isinstance(key, str) or not key:
+        raise ConfigError(path, key, "a config key such as optimiser.CR")
+    leaves = {k: f for k, f in _leaves(schema).items() if k.split(".")[0] not in NOT_SWEEPABLE}
+    if key in ("F", "K"):
+        return key
+    if key in leaves:
+        return key
+    first = key.split(".")[0]
+    if key.startswith("algorithms["):
+        parts = key.split(".")
+        if all(_INDEXED.match(p) for p in parts):
+            return key
+        raise ConfigError(path, "(unknown key)", "an indexed path such as algorithms[0].variants[1].F")
+    if first in NOT_SWEEPABLE or key in NOT_SWEEPABLE:
+        raise ConfigError(path, "(not sweepable)", "a key that changes results; " + ", ".join(
+            sorted(k for k in NOT_SWEEPABLE if k != "algorithms")) + " cannot be swept (algorithms: "
+            "use an indexed path such as algorithms[0].variants[1].F)")
+    by_leaf = [k for k in leaves if k.split(".")[-1] == key]
+    if len(by_leaf) == 1:
+        return by_leaf[0]
+    if len(by_leaf) > 1:
+        raise ConfigError(path, "(ambiguous key)", "one of " + ", ".join(sorted(by_leaf)))
+    near = difflib.get_close_matches(key, list(leaves) + ["F", "K"], n=1, cutoff=0.5)
+    hint = f"did you mean '{near[0]}'? " if near else ""
+    raise ConfigError(path, "(unknown key)", hint + "a dotted config key such as optimiser.CR, "
+                      "controller.u_max, F or algorithms[0].variants[0].F")
+
+
+def _set_path(raw: dict, key: str, value: Any, where: str) -> None:
+    """Put ``value`` at ``key`` in the raw config (creating missing sections)."""
+    if key in ("F", "K"):
+        hits = 0
+        for entry in raw.get("algorithms") or []:
+            if isinstance(entry, dict) and entry.get("name") == "mde" and isinstance(entry.get("variants"), list):
+                for v in entry["variants"]:
+                    if isinstance(v, dict):
+                        v[key] = value
+                        hits += 1
+        if not hits:
+            raise ConfigError(where, "(nothing to sweep)", f"{key} applies to the variants of algorithm mde; "
+                              "this config has none")
+        return
+    steps: list = []
+    for part in key.split("."):
+        m = _INDEXED.match(part)
+        if not m:
+            raise ConfigError(where, "(unknown key)", "a dotted config key")
+        steps.append(m.group(1))
+        steps.extend(int(i) for i in re.findall(r"\[(\d+)\]", m.group(2)))
+    node: Any = raw
+    for i, step in enumerate(steps[:-1]):
+        nxt = steps[i + 1]
+        if isinstance(step, int):
+            if not isinstance(node, list) or step >= len(node):
+                raise ConfigError(where, "(no such entry)", f"an index below {len(node) if isinstance(node, list) else 0}"
+                                  f" at {'.'.join(map(str, steps[:i + 1]))}")
+            if isinstance(node[step], str) and not isinstance(nxt, int):
+                node[step] = {"name": node[step]}
+            node = node[step]
+        else:
+            if not isinstance(node, dict):
+                raise ConfigError(where, "(no such entry)", f"a mapping at {step}")
+            if step not in node or node[step] is None:
+                if isinstance(nxt, int):
+                    raise ConfigError(where, "(no such entry)", f"a list at {step}")
+                node[step] = {}
+            node = node[step]
+    last = steps[-1]
+    if isinstance(last, int):
+        if not isinstance(node, list) or last >= len(node):
+            raise ConfigError(where, "(no such entry)", "an existing list index")
+        node[last] = value
+    elif isinstance(node, dict):
+        node[last] = value
+    else:
+        raise ConfigError(where, "(no such entry)", f"a mapping holding {last}")
+
+
+def value_slug(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return "_".join(value_slug(v) for v in value)
+    return str(value)
+
+
+def _safe(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._=-]", "-", text)
+
+
+def point_name(experiment: str, items: list[tuple[str, Any]]) -> str:
+    """Stable, filesystem-safe name of a sweep point: experiment__key=value__key=value."""
+    name = _safe("__".join([experiment] + [f"{k}={value_slug(v)}" for k, v in items]))
+    if len(name) > 150:
+        name = name[:130] + "__" + hashlib.sha256(name.encode()).hexdigest()[:12]
+    return name
+
+
+def expand_sweep(raw: dict, base: dict) -> list[SweepPoint]:
+    fam = get_family(base["family"])
+    schema = {**common_schema(tuple(FAMILY_MODULES)), **fam.SCHEMA}
+    sweep = raw["sweep"]
+    keys, canon, grids = [], [], []
+    for key, values in sweep.items():
+        where = f"sweep.{key}"
+        ck = canonical_sweep_key(key, schema)
+        if ck in canon:
+            raise ConfigError(where, "(duplicate)", f"each key once (already swept as {keys[canon.index(ck)]})")
+        if not isinstance(values, list) or not values:
+            raise ConfigError(where, values, "a non-empty list of values, e.g. [0.5, 0.8]")
+        blobs = [json.dumps(v, sort_keys=True, default=str) for v in values]
+        if len(set(blobs)) != len(blobs):
+            raise ConfigError(where, values, "distinct values")
+        for v in values:  # each value on its own first: the clearest message
+            trial = copy.deepcopy(raw)
+            trial.pop("sweep", None)
+            _set_path(trial, ck, v, where)
+            try:
+                _resolve_one(trial)
+            except ConfigError as exc:
+                inner = "" if exc.path == ck else f"{exc.path}: "
+                raise ConfigError(where, v, inner + exc.allowed) from None
+        keys.append(key)
+        canon.append(ck)
+        grids.append(values)
+    n = math.prod(len(g) for g in grids)
+    if n > MAX_SWEEP_POINTS:
+        raise ConfigError("sweep", f"{n} points", f"at most {MAX_SWEEP_POINTS} grid points")
+    points, names = [], set()
+    for combo in itertools.product(*grids):
+        trial = copy.deepcopy(raw)
+        trial.pop("sweep", None)
+        for ck, v in zip(canon, combo):
+            _set_path(trial, ck, v, f"sweep.{ck}")
+        name = point_name(base["experiment"], list(zip(keys, combo)))
+        try:
+            cfg = _resolve_one(trial)
+        except ConfigError as exc:
+            raise ConfigError("sweep", name, f"every grid point valid; this one fails with {exc}") from None
+        if name in names:
+            raise ConfigError("sweep", name, "values whose names differ (two points share this name)")
+        names.add(name)
+        cfg["experiment"] = name
+        points.append(SweepPoint(name, dict(zip(canon, combo)), cfg))
+    return points
 
 
 def stable_hash(obj: Any) -> str:

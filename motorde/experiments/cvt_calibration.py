@@ -114,3 +114,17 @@ def calibrate(pub: dict, settings: dict, base: CVTParams | None = None) -> Calib
     values = {"rho": float(q[0]), "r_c": float(q[1]), "r_s": float(q[2]), "mu": float(q[3]),
               "J_eq": float(10.0 ** q[4])}
     return CalibrationResult(values, bool(half), float(cost), rows, summary)
+
+
+def is_calibration_config(raw: dict) -> bool:
+    """A calibration config is recognised by its top-level ``calibration:`` section."""
+    return isinstance(raw, dict) and "calibration" in raw
+
+
+def resolve_calibration_config(raw: dict) -> dict:
+    """Validate a `motorde calibrate` config; raises ConfigError naming the field."""
+    from motorde.experiments.schema import Field, resolve
+
+    schema = {"experiment": Field(str, "cvt_calibration", "Name."), "description": Field(str, "", "Free text."),
+              "out": Field(str, "results", "Results directory."), "calibration": SCHEMA}
+    return resolve(schema, raw)

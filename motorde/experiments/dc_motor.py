@@ -64,8 +64,8 @@ SCHEMA = {
         "load_window": _vec(2, "Interval [t_on, t_off] of the load step (s).", [1.0, 2.0]),
         "clip_u": Field(bool, False, "Plant saturates u to [u_min, u_max] (reading note 3). With true, bound "
                         "violations are zero by construction."),
-        "noise_std": _vec(3, "Std of Gaussian noise on the measured [q, dq, i] (beyond the paper; 0 = off).",
-                          [0.0, 0.0, 0.0]),
+        "noise_std": Field(list, [0.0, 0.0, 0.0], "Std of Gaussian noise on the measured [q, dq, i] (beyond "
+                           "the paper; 0 = off).", item=Field(float, 0.0, low=0.0), length=3),
     },
     "controller": {
         "kp": Field(float, KP, "Proportional gain k_p, eq. (2)."),
@@ -95,7 +95,8 @@ SCHEMA = {
         "p_max": _vec(6, "Upper design bounds p_MAX, Sec. IV.", [2.0, 1200.0, 5.0, 100.0, 10.0, 150.0]),
     },
     "optimiser": {
-        "NP": Field(int, 25, "Population size NP, Sec. IV.", low=5, high=10000),
+        "NP": Field(int, 25, "Population size NP, Sec. IV (each variant needs enough members for its "
+                    "distinct indices: 3 for best/1, 4 for rand/1, 5 for rand/2/dir).", low=3, high=10000),
         "G_max": Field(int, 50, "Generations per window G_Max, Sec. IV.", low=1, high=100000),
         "CR": Field(float, 0.8, "Crossover rate CR, Sec. IV.", low=0.0, high=1.0),
         "ranking": Field(str, "lp", "Definition of 'best' and of rand/2/dir's order (reading note 10).",
@@ -111,7 +112,9 @@ SCHEMA = {
                                           "x_best as typeset in eq. (26) (note 10).", choices=("r3", "best")),
         "engine": Field(str, "numba", "Implementation of the closed loop for algorithm mde: numba (the "
                         "compiled kernels of motorde.kernels, whole run in one call) or numpy (the reference). "
-                        "Both draw the same random numbers; other algorithms always use numpy.",
+                        "Both draw the same random numbers. Other algorithms (nsga2, pso) run their "
+                        "optimiser in numpy; with numba the window problem's J and G come from the "
+                        "compiled kernel.",
                         choices=("numba", "numpy")),
     },
     "memory": {
@@ -168,6 +171,12 @@ def make_optimiser(algorithm: str, cfg: dict, variant: dict | None):
         return lambda problem, pop, archive, rng: mde_optimise(problem, pop, archive, rng, s)
     from motorde.optimisers import registry  # NSGA-II / PSO live beside the DE
     return registry.online_optimiser(algorithm, cfg, (variant or {}).get("params", {}))
+
+
+def mean_of_finite(values: np.ndarray) -> float:
+    """Mean over the windows that ran (NaN entries are windows after a divergence); NaN if none ran."""
+    finite = values[np.isfinite(values)]
+    return float(finite.mean()) if finite.size else float("nan")
 
 
 def _apply_filter(kind: str, alpha: float, raw: np.ndarray, prev_applied: np.ndarray,
@@ -250,7 +259,10 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
                 ctx.x2_prev_window = y[np.maximum(np.arange(start, end) - 1, 0), 1]
                 ctx.p_true_window = p_true[start:end]
             window = WindowData(y[start].copy(), u[start:end].copy(), y[start + 1:end + 1].copy(), dt)
-            problem = DCWindowProblem(window, ctx, p_min, p_max, u_lo, u_hi, wn["quadrature"])
+            # engine numba here (nsga2, pso): the optimiser stays numpy, the window problem's J/G
+            # come from the compiled kernel, which is where most of the time went
+            problem = DCWindowProblem(window, ctx, p_min, p_max, u_lo, u_hi, wn["quadrature"],
+                                      engine=cfg["optimiser"]["engine"])
             previous = prev_applied if mm["seed_previous"] == "filtered" else prev_raw
             out = solve_window(problem, optimise, memory, previous, rng, online)
             memory = out.memory
@@ -287,7 +299,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
         "max_abs_error": max_e,
         "std_abs_error": std_e,
         "n_error_samples": int(abs_err.size),
-        "mean_nds": float(np.nanmean(win["n_front"])) if algorithm != "oracle" and n_win else float("nan"),
+        "mean_nds": mean_of_finite(win["n_front"]) if algorithm != "oracle" else float("nan"),
         "u_min": float(uk.min()) if uk.size else float("nan"),
         "u_max": float(uk.max()) if uk.size else float("nan"),
         "u_violations": int(((uk > u_hi) | (uk < u_lo)).sum()),

@@ -1,32 +1,64 @@
 """Executing runs over joblib backends. Results never depend on the backend or worker count:
-each run seeds itself from its identity (see :mod:`motorde.core.seeding`)."""
+each run seeds itself from its identity (see :mod:`motorde.core.seeding`).
+
+Workers only *compute*; they return the result row and the arrays (as npz bytes), and the
+calling process writes them (see :mod:`motorde.experiments.runner`). So a Dask cluster needs no
+shared filesystem, and whatever is on disk was written by one process under its own locks.
+"""
 from __future__ import annotations
 
-from typing import Callable, Iterator
+import contextlib
+from typing import Callable, Iterable, Iterator
 
 from joblib import Parallel, delayed, parallel_config
 
 from motorde.core.errors import UserError
 
 
-def map_runs(fn: Callable, cfg: dict, specs: list, exp_dir: str, provenance: dict) -> Iterator[dict]:
-    """Yield ``fn(cfg, spec, exp_dir, provenance)`` for every spec, in completion order."""
+def check_backend(cfg: dict) -> None:
+    """Raise UserError if the configured backend cannot run here (before anything is written)."""
+    if cfg["backend"] == "dask":
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise UserError("backend: 'dask' is not available: dask[distributed] is not installed; "
+                            "pip install 'motorde[dask]'") from None
+
+
+@contextlib.contextmanager
+def backend_session(cfg: dict) -> Iterator[None]:
+    """Open what the backend needs for the whole batch (a Dask client); UserError if it cannot."""
+    if cfg["backend"] != "dask":
+        yield
+        return
+    check_backend(cfg)
+    from distributed import Client
+
+    try:
+        client = Client(cfg["scheduler"], timeout="20s", set_as_default=True)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise UserError(f"scheduler: cannot connect to {cfg['scheduler']!r} ({type(exc).__name__}: "
+                        f"{str(exc).splitlines()[0] if str(exc) else 'no answer'})") from None
+    try:
+        with parallel_config(backend="dask"):
+            yield
+    finally:
+        client.close()
+
+
+def map_tasks(fn: Callable, tasks: Iterable[tuple], cfg: dict) -> Iterator:
+    """Yield ``fn(*args)`` for every ``args`` of ``tasks`` (consumed lazily), in completion order.
+
+    Must be called inside :func:`backend_session` for backend dask.
+    """
     jobs, backend = cfg["jobs"], cfg["backend"]
     if backend == "sequential" or (jobs == 1 and backend != "dask"):
-        for spec in specs:
-            yield fn(cfg, spec, exp_dir, provenance)
+        for args in tasks:
+            yield fn(*args)
         return
-    if backend == "dask":
-        try:
-            from dask.distributed import Client
-        except ImportError:
-            raise UserError("backend dask: dask[distributed] is not installed; pip install 'motorde[dask]'") from None
-        if not cfg["scheduler"]:
-            raise UserError("scheduler: None is not valid for backend dask; allowed: a scheduler address such as tcp://host:8786")
-        with Client(cfg["scheduler"]), parallel_config(backend="dask"):
-            yield from Parallel(n_jobs=jobs if jobs > 0 else -1, return_as="generator_unordered")(
-                delayed(fn)(cfg, s, exp_dir, provenance) for s in specs)
+    calls = (delayed(fn)(*args) for args in tasks)
+    if backend == "dask":  # the cluster's thread count decides; joblib ignores n_jobs here
+        yield from Parallel(n_jobs=-1, return_as="generator_unordered", pre_dispatch="2*n_jobs")(calls)
         return
     with parallel_config(backend=backend):
-        yield from Parallel(n_jobs=jobs, return_as="generator_unordered")(
-            delayed(fn)(cfg, s, exp_dir, provenance) for s in specs)
+        yield from Parallel(n_jobs=jobs, return_as="generator_unordered", pre_dispatch="2*n_jobs")(calls)

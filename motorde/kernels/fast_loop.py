@@ -29,6 +29,7 @@ from motorde.optimisers import de_variants as dv
 from motorde.optimisers.selection import SURVIVAL, TIE_RULES
 from motorde.plants.dc_motor import true_parameters
 from motorde.problems.dc_window import quadrature_weights
+from motorde.experiments.dc_motor import mean_of_finite
 
 _MUTATIONS = {dv._rand_1: K.MUT_RAND1, dv._best_1: K.MUT_BEST1, dv._current_to_rand_1: K.MUT_CTR,
               dv._current_to_best_1: K.MUT_CTB, dv._rand_2_dir: K.MUT_RAND2DIR}
@@ -138,7 +139,7 @@ def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
         "max_abs_error": max_e,
         "std_abs_error": std_e,
         "n_error_samples": int(abs_err.size),
-        "mean_nds": float(np.nanmean(win["n_front"])) if n_win else float("nan"),
+        "mean_nds": mean_of_finite(win["n_front"]),
         "u_min": float(uk.min()) if uk.size else float("nan"),
         "u_max": float(uk.max()) if uk.size else float("nan"),
         "u_violations": int(((uk > u_hi) | (uk < u_lo)).sum()),

@@ -1,0 +1,54 @@
+"""Shared helpers for the reliability tests (validation, resume, concurrency, sweeps, noise)."""
+from __future__ import annotations
+
+import copy
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+MOTORDE = str(Path(sys.executable).with_name("motorde"))
+# Columns that describe how/when a run was made, never what it computed.
+NON_RESULT_COLUMNS = ["wall_seconds", "git_commit", "motorde_version"]
+
+
+def small_raw(name: str = "tiny", seeds: int = 2, t_final: float = 0.15, G_max: int = 10,
+              oracle: bool = True, **sections) -> dict:
+    """A DC-motor config that runs in a fraction of a second per run (numpy engine when available)."""
+    from motorde.experiments import dc_motor
+
+    opt = {"G_max": G_max}
+    if "engine" in dc_motor.SCHEMA["optimiser"]:
+        opt["engine"] = "numpy"
+    raw = {"experiment": name, "seeds": seeds, "plant": {"t_final": t_final}, "optimiser": opt,
+           "algorithms": [{"name": "mde", "variants": [{"name": "current-to-rand/1", "F": 0.5, "K": 0.4}]}]}
+    if oracle:
+        raw["algorithms"].append({"name": "oracle"})
+    for section, values in sections.items():
+        if isinstance(values, dict):
+            raw.setdefault(section, {}).update(values)
+        else:
+            raw[section] = values
+    return copy.deepcopy(raw)
+
+
+def write_config(path: Path, raw: dict) -> Path:
+    path.write_text(yaml.safe_dump(raw, sort_keys=False))
+    return path
+
+
+def run_cli(*args: str, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess:
+    env = {**os.environ, "COLUMNS": "200"}
+    return subprocess.run([MOTORDE, *map(str, args)], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout, env=env)
+
+
+def read_runs(path: Path) -> pd.DataFrame:
+    return pd.read_csv(path)
+
+
+def result_columns(df: pd.DataFrame) -> pd.DataFrame:
+    return df.drop(columns=[c for c in NON_RESULT_COLUMNS if c in df.columns]).reset_index(drop=True)
