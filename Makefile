@@ -42,8 +42,10 @@ reproduce-quick: $(STAMP)
 	done
 	$(MOTORDE) stats results-quick
 
-## make bench: performance figures, written to results/bench.json
+## make bench: performance figures, written to results/bench.json (each script merges its own key;
+## results/ is created when missing, so this works from a fresh clone)
 bench: $(STAMP)
+	@mkdir -p results
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 ## make ablations: one reading option changed at a time from Exp 1 (docs/ablations/)

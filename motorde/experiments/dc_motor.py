@@ -113,8 +113,9 @@ SCHEMA = {
         "engine": Field(str, "numba", "Implementation of the closed loop for algorithm mde: numba (the "
                         "compiled kernels of motorde.kernels, whole run in one call) or numpy (the reference). "
                         "Both draw the same random numbers. Other algorithms (nsga2, pso) run their "
-                        "optimiser in numpy; with numba the window problem's J and G come from the "
-                        "compiled kernel.",
+                        "optimiser in numpy; with numba the window problem's J and G, the front ranks "
+                        "and the crowding distances come from compiled kernels (same random numbers, "
+                        "same results up to J1/J2's summation order).",
                         choices=("numba", "numpy")),
     },
     "memory": {

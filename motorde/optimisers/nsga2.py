@@ -53,22 +53,33 @@ class NSGA2Settings:
     eta_m: float = 20.0
     p_m: float | None = None
     violation_measure: str = "count"
+    # "numba": front ranks and crowding distances from motorde.kernels.moo_kernels (the same
+    # integers and floats as the numpy code, see tests/test_exp4_engines.py)
+    engine: str = "numpy"
 
 
 # --- ranking ----------------------------------------------------------------------------------
 
-def constrained_rank(pop: Population) -> np.ndarray:
+def _nondominated_sort(J: np.ndarray, engine: str) -> np.ndarray:
+    if engine == "numba":
+        from motorde.kernels.moo_kernels import nondominated_rank  # numba loads only when used
+        return nondominated_rank(np.ascontiguousarray(J, dtype=float))
+    return nondominated_sort(J)
+
+
+def constrained_rank(pop: Population, engine: str = "numpy") -> np.ndarray:
     """(N,) front index under constraint-domination (0 = best front).
 
     Feasible members: fast non-dominated sort of J. Infeasible members: after the last
     feasible front, grouped by equal violation (a infeasible dominates b iff v_a < v_b).
+    ``engine`` "numba" sorts with the compiled kernel (same ranks).
     """
     n = len(pop)
     rank = np.zeros(n, dtype=int)
     feas = pop.feasible
     n_feasible_fronts = 0
     if feas.any():
-        r = nondominated_sort(pop.J[feas])
+        r = _nondominated_sort(pop.J[feas], engine)
         rank[feas] = r
         n_feasible_fronts = int(r.max()) + 1
     if (~feas).any():
@@ -77,14 +88,15 @@ def constrained_rank(pop: Population) -> np.ndarray:
     return rank
 
 
-def crowding_distance(J: np.ndarray, rank: np.ndarray) -> np.ndarray:
+def crowding_distance(J: np.ndarray, rank: np.ndarray, engine: str = "numpy") -> np.ndarray:
     """(N,) crowding distance of every row of J (N, M) within its own front ``rank`` (N,).
 
     Deb et al. 2002, Fig. 4: for each objective, sort the front, give the two extremes an
     infinite distance and every other member the normalised gap between its neighbours,
     (f_next - f_prev) / (f_max - f_min) over the front. A front of one or two members is all
     extremes. Non-finite objectives (failed evaluations, always in the worst front) are
-    replaced by the column's largest finite value so they do not produce NaN.
+    replaced by the column's largest finite value so they do not produce NaN. ``engine``
+    "numba" runs the per-objective loop compiled (the same floats, bit for bit).
     """
     n, m = J.shape
     dist = np.zeros(n)
@@ -93,31 +105,42 @@ def crowding_distance(J: np.ndarray, rank: np.ndarray) -> np.ndarray:
     finite = np.isfinite(J)
     col_max = np.where(finite, J, -np.inf).max(axis=0)
     Jf = np.where(finite, J, np.where(np.isfinite(col_max), col_max, 0.0)[None, :])
+    if engine == "numba":
+        from motorde.kernels.moo_kernels import crowding_finite
+        return crowding_finite(np.ascontiguousarray(Jf, dtype=float), np.ascontiguousarray(rank, dtype=np.int64))
     for k in range(m):
         order = np.lexsort((Jf[:, k], rank))          # by front, then by objective k
         r_s, v_s = rank[order], Jf[order, k]
-        first = np.r_[True, r_s[1:] != r_s[:-1]]       # front starts / ends in sorted order
-        last = np.r_[r_s[1:] != r_s[:-1], True]
+        # front starts / ends in sorted order; slicing instead of np.r_ (which dominated the
+        # profile of the Exp-4 loop: ~2,500 calls per window set)
+        brk = r_s[1:] != r_s[:-1]
+        first = np.empty(n, dtype=bool)
+        first[0], first[1:] = True, brk
+        last = np.empty(n, dtype=bool)
+        last[-1], last[:-1] = True, brk
         # range of objective k within each member's front
-        starts = np.flatnonzero(first)
-        ends = np.flatnonzero(last)
-        span = np.repeat(v_s[ends] - v_s[starts], ends - starts + 1)
-        prev = np.r_[v_s[0], v_s[:-1]]
-        nxt = np.r_[v_s[1:], v_s[-1]]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            gap = np.where(span > 0, (nxt - prev) / np.where(span > 0, span, 1.0), 0.0)
-        d = np.where(first | last, np.inf, gap)
+        front_id = np.cumsum(first) - 1
+        span = (v_s[last] - v_s[first])[front_id]
+        d = np.full(n, np.inf)
+        if n > 2:
+            # interior members (extremes are overwritten below): the gap between neighbours,
+            # the same expression (f_next - f_prev) / span as Deb's, element for element
+            sp = span[1:-1]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                d[1:-1] = np.where(sp > 0, (v_s[2:] - v_s[:-2]) / np.where(sp > 0, sp, 1.0), 0.0)
+            d[first | last] = np.inf
         dist[order] += d
     return dist
 
 
-def rank_and_crowding(pop: Population) -> tuple[np.ndarray, np.ndarray]:
+def rank_and_crowding(pop: Population, engine: str = "numpy") -> tuple[np.ndarray, np.ndarray]:
     """Constrained front rank (N,) and crowding distance (N,) of ``pop``."""
-    rank = constrained_rank(pop)
-    return rank, crowding_distance(pop.J, rank)
+    rank = constrained_rank(pop, engine)
+    return rank, crowding_distance(pop.J, rank, engine)
 
 
-def survive(pop: Population, n_keep: int, rng: np.random.Generator) -> tuple[Population, np.ndarray, np.ndarray]:
+def survive(pop: Population, n_keep: int, rng: np.random.Generator,
+            engine: str = "numpy") -> tuple[Population, np.ndarray, np.ndarray]:
     """The ``n_keep`` best of ``pop`` by (rank ascending, crowding descending).
 
     Filling whole fronts in order and cutting the last one by crowding distance (Deb et al.
@@ -125,7 +148,7 @@ def survive(pop: Population, n_keep: int, rng: np.random.Generator) -> tuple[Pop
     ties (e.g. several infinite extremes) are broken at random rather than by index, so that
     the population order carries no bias. Returns the survivors and their rank and crowding.
     """
-    rank, crowd = rank_and_crowding(pop)
+    rank, crowd = rank_and_crowding(pop, engine)
     order = np.lexsort((rng.random(len(pop)), -crowd, rank))[:n_keep]
     return pop.take(order), rank[order], crowd[order]
 
@@ -227,19 +250,21 @@ def nsga2_optimise(problem: Problem, pop: Population, archive: Population | None
     """
     lower, upper = np.asarray(problem.lower, float), np.asarray(problem.upper, float)
     # Initial ranking; pop may be larger or smaller than NP only if the caller wants it.
-    rank, crowd = rank_and_crowding(pop)
+    rank, crowd = rank_and_crowding(pop, s.engine)
     for _ in range(s.G_max):
         U = offspring(pop, rank, crowd, lower, upper, s, rng)
         child = evaluate_population(problem, U, s.violation_measure)
-        pop, rank, crowd = survive(Population.concat(pop, child), s.NP, rng)
+        pop, rank, crowd = survive(Population.concat(pop, child), s.NP, rng, s.engine)
         if archive is not None:
             archive = update_archive(archive, pop)
     return pop, archive
 
 
 def nsga2_factory(cfg: dict, params: dict):
-    """On-line-loop factory: ``cfg`` needs ``optimiser.{NP, G_max, violation_measure}``."""
+    """On-line-loop factory: ``cfg`` needs ``optimiser.{NP, G_max, violation_measure}`` (and
+    ``engine``, numpy when absent)."""
     o = cfg["optimiser"]
     s = NSGA2Settings(NP=o["NP"], G_max=o["G_max"], violation_measure=o["violation_measure"],
+                      engine=o.get("engine", "numpy"),
                       **{k: params[k] for k in PARAMS_SCHEMA if k in params})
     return lambda problem, pop, archive, rng: nsga2_optimise(problem, pop, archive, rng, s)

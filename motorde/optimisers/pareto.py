@@ -9,12 +9,29 @@ def dominates(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return np.all(A <= B, axis=-1) & np.any(A < B, axis=-1)
 
 
+def dominance_matrix(J: np.ndarray) -> np.ndarray:
+    """(N, N) bool, [a, b] True when row a of J (N, M) dominates row b.
+
+    The same comparisons as ``dominates(J[:, None], J[None, :])`` (NaN compares False, so a
+    NaN row neither dominates nor is dominated through that objective), built one objective
+    column at a time: for the small M here this avoids the (N, N, M) temporaries and axis
+    reductions, which dominated the NSGA-II / PSO profiles (thousands of calls per run).
+    """
+    n, m = J.shape
+    le = np.ones((n, n), dtype=bool)
+    lt = np.zeros((n, n), dtype=bool)
+    for k in range(m):  # M objectives (2 here); N stays vectorised
+        col = J[:, k]
+        le &= col[:, None] <= col[None, :]
+        lt |= col[:, None] < col[None, :]
+    return le & lt
+
+
 def nondominated_mask(J: np.ndarray) -> np.ndarray:
     """(N,) bool: rows of J (N, M) that no other row dominates. O(N^2 M), N is small here."""
     if J.shape[0] == 0:
         return np.zeros(0, dtype=bool)
-    dom = dominates(J[:, None, :], J[None, :, :])  # dom[a, b]: a dominates b
-    return ~dom.any(axis=0)
+    return ~dominance_matrix(J).any(axis=0)
 
 
 def nondominated_sort(J: np.ndarray) -> np.ndarray:
@@ -23,14 +40,16 @@ def nondominated_sort(J: np.ndarray) -> np.ndarray:
     rank = np.full(N, -1, dtype=int)
     if N == 0:
         return rank
-    dom = dominates(J[:, None, :], J[None, :, :])
+    dom = dominance_matrix(J)
     counts = dom.sum(axis=0)  # how many dominate each row
     current = np.flatnonzero(counts == 0)
     r = 0
     while current.size:
         rank[current] = r
-        counts = counts - dom[current].sum(axis=0)
-        counts[rank >= 0] = -1
+        counts -= dom[current].sum(axis=0)
+        # ranked rows leave the count: theirs go negative and only decrease from here, so
+        # marking this front is enough (the same fronts as resetting every ranked row)
+        counts[current] = -1
         current = np.flatnonzero(counts == 0)
         r += 1
     return rank

@@ -66,6 +66,7 @@ class PSOSettings:
     v_max: float | None = 1.0
     n_leaders: int | None = None
     violation_measure: str = "count"
+    engine: str = "numpy"  # "numba": crowding distances compiled (same floats), see nsga2
 
 
 def better_by_feasibility(new: Population, old: Population, rng: np.random.Generator) -> np.ndarray:
@@ -82,20 +83,21 @@ def better_by_feasibility(new: Population, old: Population, rng: np.random.Gener
     return np.where(nf & of, both_feasible, np.where(nf | of, nf, new.violation < old.violation))
 
 
-def truncate_by_crowding(front: Population, cap: int) -> Population:
+def truncate_by_crowding(front: Population, cap: int, engine: str = "numpy") -> Population:
     """At most ``cap`` members of a non-dominated set, the least crowded kept (order preserved)."""
     if len(front) <= cap:
         return front
-    crowd = crowding_distance(front.J, np.zeros(len(front), dtype=int))
+    crowd = crowding_distance(front.J, np.zeros(len(front), dtype=int), engine)
     keep = np.sort(np.argsort(-crowd, kind="stable")[:cap])
     return front.take(keep)
 
 
-def choose_leaders(leaders: Population, pbest: Population, rng: np.random.Generator) -> np.ndarray:
+def choose_leaders(leaders: Population, pbest: Population, rng: np.random.Generator,
+                   engine: str = "numpy") -> np.ndarray:
     """(NP, D) one global leader per particle (binary tournaments, see the module docstring)."""
     n = len(pbest)
     if len(leaders) > 0:
-        crowd = crowding_distance(leaders.J, np.zeros(len(leaders), dtype=int))
+        crowd = crowding_distance(leaders.J, np.zeros(len(leaders), dtype=int), engine)
         a, b = rng.integers(len(leaders), size=(2, n))
         coin = rng.random(n) < 0.5
         win = np.where((crowd[a] > crowd[b]) | ((crowd[a] == crowd[b]) & coin), a, b)
@@ -122,9 +124,9 @@ def pso_optimise(problem: Problem, pop: Population, archive: Population | None,
     vlim = None if s.v_max is None else s.v_max * width
     pbest = pop
     empty = Population.empty(pop.X.shape[1], pop.J.shape[1], pop.G.shape[1])
-    leaders = truncate_by_crowding(update_archive(empty, pop), cap)
+    leaders = truncate_by_crowding(update_archive(empty, pop), cap, s.engine)
     for _ in range(s.G_max):
-        L = choose_leaders(leaders, pbest, rng)
+        L = choose_leaders(leaders, pbest, rng, s.engine)
         r1 = rng.random(X.shape)
         r2 = rng.random(X.shape)
         V = s.chi * (V + s.phi1 * r1 * (pbest.X - X) + s.phi2 * r2 * (L - X))
@@ -140,15 +142,17 @@ def pso_optimise(problem: Problem, pop: Population, archive: Population | None,
         pbest = Population(np.where(t1, swarm.X, pbest.X), np.where(t1, swarm.J, pbest.J),
                            np.where(t1, swarm.G, pbest.G), np.where(take, swarm.violation, pbest.violation),
                            np.where(take, swarm.feasible, pbest.feasible))
-        leaders = truncate_by_crowding(update_archive(leaders, swarm), cap)
+        leaders = truncate_by_crowding(update_archive(leaders, swarm), cap, s.engine)
         if archive is not None:
             archive = update_archive(archive, swarm)
     return pbest, archive
 
 
 def pso_factory(cfg: dict, params: dict):
-    """On-line-loop factory: ``cfg`` needs ``optimiser.{NP, G_max, violation_measure}``."""
+    """On-line-loop factory: ``cfg`` needs ``optimiser.{NP, G_max, violation_measure}`` (and
+    ``engine``, numpy when absent)."""
     o = cfg["optimiser"]
     s = PSOSettings(NP=o["NP"], G_max=o["G_max"], violation_measure=o["violation_measure"],
+                    engine=o.get("engine", "numpy"),
                     **{k: params[k] for k in PARAMS_SCHEMA if k in params})
     return lambda problem, pop, archive, rng: pso_optimise(problem, pop, archive, rng, s)

@@ -26,6 +26,8 @@ from motorde.controllers.inverse_dynamics import acceleration_estimate, control
 from motorde.core.problem import Evaluation
 
 QUADRATURES = ("rectangle", "trapezoid")
+# how DCWindowProblem.evaluate computes J and G: the numpy reference or the compiled kernel
+ENGINES = ("numpy", "numba")
 N_STATE = 3
 N_PARAM = 6
 
@@ -179,17 +181,63 @@ class DCWindowProblem:
     n_obj = 2
 
     def __init__(self, window: WindowData, ctx: ControlContext, lower: np.ndarray, upper: np.ndarray,
-                 u_min: float, u_max: float, quadrature: str = "rectangle"):
+                 u_min: float, u_max: float, quadrature: str = "rectangle", engine: str = "numpy"):
+        if engine not in ENGINES:
+            raise ValueError(f"engine {engine!r}: allowed {ENGINES}")
         self.window, self.ctx = window, ctx
         self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
         self.u_min, self.u_max = float(u_min), float(u_max)
         self.quadrature = quadrature
+        self.engine = engine
         self.constraint_groups = np.array([0, 1] + [2] * 6 + [3] * 6)
         span = self.upper - self.lower
         self.constraint_scale = np.concatenate([[u_max - u_min] * 2, span, span])
         self.n_evaluations = 0
+        self._kernel_args: tuple | None = None  # built on the first numba evaluation
+
+    def _numba_args(self) -> tuple:
+        """The window and control-context arguments of ``dc_kernels.evaluate_window``.
+
+        Built once per problem (a window is evaluated 1 + G_max times): contiguous float
+        arrays and option codes in the kernel's order. (0, .) arrays stand for "no window
+        samples", which the kernel ignores when ``u_over_window`` is False.
+        """
+        if self._kernel_args is None:
+            from motorde.controllers.inverse_dynamics import ACCELERATION_ESTIMATES
+
+            w, c = self.window, self.ctx
+            f64 = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+            over = c.x_window is not None
+            self._kernel_args = (
+                f64(w.x_start), f64(w.u), f64(w.x_meas), quadrature_weights(w.u.shape[0], w.dt, self.quadrature),
+                float(w.dt), f64(c.x), float(c.x2_prev), f64(c.p_true),
+                f64(c.p_prev) if c.p_prev is not None else np.zeros(N_PARAM), c.p_prev is not None,
+                float(c.alpha), float(c.kp), float(c.kd), float(c.w_ref), float(c.p1p6_sign),
+                ACCELERATION_ESTIMATES.index(c.acceleration), self.lower, self.upper, self.u_min, self.u_max,
+                1,  # violation measure code: the kernel's violation is discarded, see evaluate
+                f64(self.constraint_scale), over,
+                f64(c.x_window) if over else np.empty((0, N_STATE)),
+                f64(c.x2_prev_window) if over else np.empty(0),
+                f64(c.p_true_window) if over else np.empty((0, N_PARAM)))
+        return self._kernel_args
+
+    def _evaluate_numba(self, X: np.ndarray) -> Evaluation:
+        """J and G from the compiled ``evaluate_window`` (tested against the numpy path to rtol
+        1e-12 on J, bit for bit on G). Its violation/feasibility outputs are dropped so that
+        ``core.problem.violation`` stays the single definition every optimiser sees."""
+        from motorde.kernels.dc_kernels import N_CON, evaluate_window
+
+        P = np.ascontiguousarray(X, dtype=float)
+        n = P.shape[0]
+        J, G = np.empty((n, 2)), np.empty((n, N_CON))
+        a = self._numba_args()
+        evaluate_window(P, n, *a, J, G, np.empty(n), np.empty(n, np.bool_))
+        return Evaluation(J, G)
 
     def evaluate(self, X: np.ndarray) -> Evaluation:
+        if self.engine == "numba":
+            self.n_evaluations += X.shape[0]
+            return self._evaluate_numba(X)
         J, _ = window_objectives(X, self.window, self.quadrature)
         u_lo, u_hi = control_range(X, self.ctx)
         with np.errstate(invalid="ignore"):
