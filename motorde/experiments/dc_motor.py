@@ -288,6 +288,24 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
             diverged = True
             break
 
+    return summarise_run(cfg, algorithm, t, x, y, u, p_applied, p_raw, p_true, win, front_X, front_J,
+                         n_eval, diverged, t0)
+
+
+def summarise_run(cfg: dict, algorithm: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, u: np.ndarray,
+                  p_applied: np.ndarray, p_raw: np.ndarray, p_true: np.ndarray, win: dict[str, np.ndarray],
+                  front_X: np.ndarray, front_J: np.ndarray, n_eval: int, diverged: bool,
+                  t0: float) -> ClosedLoopResult:
+    """The runs.csv row and the per-run arrays of one closed loop (shared by both engines).
+
+    t: (n+1,); x, y: (n+1, 3) true and measured states; u: (n+1,); p_applied, p_raw, p_true:
+    (n+1, 6); win: per-window diagnostics, each (n - dw/dt,); front_X (k, 6), front_J (k, 2).
+    """
+    ct = cfg["controller"]
+    dt = cfg["plant"]["dt"]
+    n = t.shape[0] - 1
+    nw = int(round(cfg["window"]["dw"] / dt))
+    n_win = max(n - nw, 0)
     k0 = int(np.ceil(cfg["metrics"]["t_start"] / dt - 1e-9))
     abs_err = np.abs(ct["w_ref"] - x[k0:, 1])
     if diverged:
@@ -295,16 +313,17 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
     else:
         mean_e, max_e, std_e = float(abs_err.mean()), float(abs_err.max()), float(abs_err.std())
     uk = u[nw + 1:][np.isfinite(u[nw + 1:])]
+    oracle = algorithm == "oracle"
     row = {
         "mean_abs_error": mean_e,
         "max_abs_error": max_e,
         "std_abs_error": std_e,
         "n_error_samples": int(abs_err.size),
-        "mean_nds": mean_of_finite(win["n_front"]) if algorithm != "oracle" else float("nan"),
+        "mean_nds": float("nan") if oracle else mean_of_finite(win["n_front"]),
         "u_min": float(uk.min()) if uk.size else float("nan"),
         "u_max": float(uk.max()) if uk.size else float("nan"),
-        "u_violations": int(((uk > u_hi) | (uk < u_lo)).sum()),
-        "infeasible_choices": int(np.nansum(1.0 - win["chosen_feasible"])) if algorithm != "oracle" else 0,
+        "u_violations": int(((uk > ct["u_max"]) | (uk < ct["u_min"])).sum()),
+        "infeasible_choices": 0 if oracle else int(np.nansum(1.0 - win["chosen_feasible"])),
         "diverged": bool(diverged),
         "n_evaluations": int(n_eval),
         "wall_seconds": time.perf_counter() - t0,

@@ -29,7 +29,7 @@ from motorde.optimisers import de_variants as dv
 from motorde.optimisers.selection import SURVIVAL, TIE_RULES
 from motorde.plants.dc_motor import true_parameters
 from motorde.problems.dc_window import quadrature_weights
-from motorde.experiments.dc_motor import mean_of_finite
+from motorde.experiments.dc_motor import summarise_run
 
 _MUTATIONS = {dv._rand_1: K.MUT_RAND1, dv._best_1: K.MUT_BEST1, dv._current_to_rand_1: K.MUT_CTR,
               dv._current_to_best_1: K.MUT_CTB, dv._rand_2_dir: K.MUT_RAND2DIR}
@@ -98,8 +98,6 @@ def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
 
     Same signature and the same ``ClosedLoopResult(row, arrays)`` as the reference.
     """
-    from motorde.experiments.dc_motor import ClosedLoopResult  # the reference module imports us
-
     if algorithm != "mde":
         raise ValueError(f"the numba engine runs algorithm 'mde' only, got {algorithm!r}")
     t0 = time.perf_counter()
@@ -122,33 +120,8 @@ def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
     wq = quadrature_weights(nw, dt, wn["quadrature"])
     x, y, u, p_applied, p_raw, win_arr, front_X, front_J, n_eval, diverged = K.run_closed_loop(
         rng, iopt, fopt, np.asarray(pl["x0"], float), z, noise_std, p_true, p_min, p_max, wq, scale)
-    n_win = max(n - nw, 0)
     win = {name: win_arr[i].copy() for i, name in
            enumerate(("J1", "J2", "n_front", "n_feasible", "chosen_feasible"))}
 
-    # the row exactly as the reference builds it
-    k0 = int(np.ceil(cfg["metrics"]["t_start"] / dt - 1e-9))
-    abs_err = np.abs(ct["w_ref"] - x[k0:, 1])
-    if diverged:
-        mean_e = max_e = std_e = float("inf")
-    else:
-        mean_e, max_e, std_e = float(abs_err.mean()), float(abs_err.max()), float(abs_err.std())
-    uk = u[nw + 1:][np.isfinite(u[nw + 1:])]
-    row = {
-        "mean_abs_error": mean_e,
-        "max_abs_error": max_e,
-        "std_abs_error": std_e,
-        "n_error_samples": int(abs_err.size),
-        "mean_nds": mean_of_finite(win["n_front"]),
-        "u_min": float(uk.min()) if uk.size else float("nan"),
-        "u_max": float(uk.max()) if uk.size else float("nan"),
-        "u_violations": int(((uk > u_hi) | (uk < u_lo)).sum()),
-        "infeasible_choices": int(np.nansum(1.0 - win["chosen_feasible"])),
-        "diverged": bool(diverged),
-        "n_evaluations": int(n_eval),
-        "wall_seconds": time.perf_counter() - t0,
-    }
-    arrays = {"t": t, "x": x, "y": y, "u": u, "p_applied": p_applied, "p_raw": p_raw, "p_true": p_true,
-              "window_t": t[nw + 1: n + 1] if n_win else np.empty(0),
-              "front_X": front_X, "front_J": front_J, **{f"window_{k}": v for k, v in win.items()}}
-    return ClosedLoopResult(row, arrays)
+    return summarise_run(cfg, algorithm, t, x, y, u, p_applied, p_raw, p_true, win, front_X, front_J,
+                         n_eval, diverged, t0)
