@@ -25,7 +25,7 @@ from motorde.analysis.indicators import hypervolume_2d, igd
 from motorde.core.errors import ConfigError
 from motorde.core.problem import VIOLATION_MEASURES, Population, evaluate_population
 from motorde.core.seeding import STREAM_OPTIMISER, run_generator
-from motorde.experiments.schema import Field, resolve
+from motorde.experiments.schema import Field, algorithm_entries, resolve
 from motorde.optimisers import registry
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.de_variants import VARIANTS, min_population
@@ -70,21 +70,8 @@ SCHEMA = {
 
 def resolve_algorithms(entries: list) -> list[dict]:
     """Validate ``algorithms:``; -> [{name, variants, params}] (variants per problem added by check)."""
-    if not isinstance(entries, list) or not entries:
-        raise ConfigError("algorithms", entries, "a non-empty list of {name: " + "|".join(ALGORITHMS) + ", ...}")
     out = []
-    for i, entry in enumerate(entries):
-        path = f"algorithms[{i}]"
-        if isinstance(entry, str):
-            entry = {"name": entry}
-        if not isinstance(entry, dict):
-            raise ConfigError(path, entry, "a mapping with key name")
-        name = entry.get("name")
-        if name not in ALGORITHMS:
-            raise ConfigError(f"{path}.name", name, "one of " + ", ".join(ALGORITHMS))
-        unknown = set(entry) - {"name", "variants", "params"}
-        if unknown:
-            raise ConfigError(f"{path}.{sorted(map(str, unknown))[0]}", "(unknown key)", "valid keys: name, variants, params")
+    for path, name, entry in algorithm_entries(entries, ALGORITHMS, lambda _: {"name", "variants", "params"}):
         if name == "mde":
             from motorde.experiments.dc_motor import _variant_entry_check
             variants = entry.get("variants")

@@ -22,7 +22,7 @@ import yaml
 from motorde.core.errors import ConfigError
 from motorde.core.problem import Population, evaluate_population
 from motorde.core.seeding import STREAM_INIT, run_generator
-from motorde.experiments.schema import Field
+from motorde.experiments.schema import Field, algorithm_entries
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.de_variants import BOUNDS_HANDLING
 from motorde.optimisers.goal_attainment import goal_attainment, single_objective
@@ -132,24 +132,13 @@ def _ga_variants(protocol: str, n_random: int) -> list[dict]:
              "weights": [0.5, 0.5]} for k in range(n_random)]
 
 
+def _allowed_algorithm_keys(name: str) -> set[str]:
+    return {"name", "protocols", "n_random"} if name == "goal_attainment" else {"name"}
+
+
 def resolve_algorithms(entries: list) -> list[dict]:
-    if not isinstance(entries, list) or not entries:
-        raise ConfigError("algorithms", entries, "a non-empty list of {name: goal_attainment|mde, ...}")
     out = []
-    for i, entry in enumerate(entries):
-        path = f"algorithms[{i}]"
-        if isinstance(entry, str):
-            entry = {"name": entry}
-        if not isinstance(entry, dict):
-            raise ConfigError(path, entry, "a mapping with key name")
-        name = entry.get("name")
-        if name not in ALGORITHMS:
-            raise ConfigError(f"{path}.name", name, "one of " + ", ".join(ALGORITHMS))
-        allowed = {"name", "protocols", "n_random"} if name == "goal_attainment" else {"name"}
-        unknown = set(entry) - allowed
-        if unknown:
-            raise ConfigError(f"{path}.{sorted(map(str, unknown))[0]}", "(unknown key)",
-                              "valid keys: " + ", ".join(sorted(allowed)))
+    for path, name, entry in algorithm_entries(entries, ALGORITHMS, _allowed_algorithm_keys):
         if name == "goal_attainment":
             protocols = entry.get("protocols", ["table_II"])
             if not isinstance(protocols, list) or not protocols:

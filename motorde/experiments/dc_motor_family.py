@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from motorde.core.errors import ConfigError
 from motorde.experiments import dc_motor
-from motorde.experiments.schema import resolve
+from motorde.experiments.schema import algorithm_entries, resolve
 from motorde.optimisers import registry
 from motorde.optimisers.de_variants import VARIANTS, min_population
 
@@ -18,21 +18,8 @@ def algorithm_names() -> tuple[str, ...]:
 def resolve_algorithms(entries: list) -> list[dict]:
     """Validate ``algorithms:``; each entry -> {name, variants: [{name, F, K}], params}."""
     names = algorithm_names()
-    if not entries:
-        raise ConfigError("algorithms", entries, "a non-empty list of {name: " + "|".join(names) + ", ...}")
     out = []
-    for i, entry in enumerate(entries):
-        path = f"algorithms[{i}]"
-        if isinstance(entry, str):
-            entry = {"name": entry}
-        if not isinstance(entry, dict):
-            raise ConfigError(path, entry, "a mapping with key name")
-        name = entry.get("name")
-        if name not in names:
-            raise ConfigError(f"{path}.name", name, "one of " + ", ".join(names))
-        unknown = set(entry) - {"name", "variants", "params"}
-        if unknown:
-            raise ConfigError(f"{path}.{sorted(map(str, unknown))[0]}", "(unknown key)", "valid keys: name, variants, params")
+    for path, name, entry in algorithm_entries(entries, names, lambda _: {"name", "variants", "params"}):
         if name == "mde":
             variants = entry.get("variants")
             if not isinstance(variants, list) or not variants:

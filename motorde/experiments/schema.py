@@ -135,3 +135,32 @@ def describe(schema: Schema, prefix: str = "") -> list[tuple[str, str, str]]:
         else:
             rows.extend(describe(spec, full))
     return rows
+
+
+def algorithm_entries(entries: list, names: tuple[str, ...] | list[str],
+                      allowed_keys: Callable[[str], set[str]]) -> list[tuple[str, str, dict]]:
+    """The checks every family's ``algorithms:`` list shares.
+
+    A non-empty list whose items are mappings with a known ``name`` (a bare string is read as a
+    name) and only the keys ``allowed_keys(name)`` allows. Returns (path, name, entry) triples
+    for the family to resolve further.
+    """
+    if not isinstance(entries, list) or not entries:
+        raise ConfigError("algorithms", entries, "a non-empty list of {name: " + "|".join(names) + ", ...}")
+    out = []
+    for i, entry in enumerate(entries):
+        path = f"algorithms[{i}]"
+        if isinstance(entry, str):
+            entry = {"name": entry}
+        if not isinstance(entry, dict):
+            raise ConfigError(path, entry, "a mapping with key name")
+        name = entry.get("name")
+        if name not in names:
+            raise ConfigError(f"{path}.name", name, "one of " + ", ".join(names))
+        allowed = allowed_keys(name)
+        unknown = set(entry) - allowed
+        if unknown:
+            raise ConfigError(f"{path}.{sorted(map(str, unknown))[0]}", "(unknown key)",
+                              "valid keys: " + ", ".join(sorted(allowed)))
+        out.append((path, name, entry))
+    return out
