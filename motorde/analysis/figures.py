@@ -59,6 +59,7 @@ def make_pareto(exp) -> plt.Figure | None:
         ax.set_ylabel(r"$J_2$ (sensitivity)")
         ax.set_title(title)
         ax.grid(alpha=0.3)
+        ax.ticklabel_format(axis="both", style="sci", scilimits=(-2, 3))  # J values are ~1e-5
     x_hi = np.quantile(allJ[:, 0], 0.5)
     y_hi = np.quantile(allJ[:, 1], 0.5)
     if x_hi > allJ[:, 0].min() and y_hi > allJ[:, 1].min():
