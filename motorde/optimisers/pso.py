@@ -41,6 +41,7 @@ from motorde.experiments.schema import Field
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.nsga2 import crowding_distance
 from motorde.optimisers.pareto import dominates
+from motorde.optimisers.selection import merge
 
 PARAMS_SCHEMA = {
     "chi": Field(float, 0.7298, "Constriction coefficient chi (Clerc and Kennedy 2002; Poli et al. 2007).",
@@ -137,11 +138,7 @@ def pso_optimise(problem: Problem, pop: Population, archive: Population | None,
         X = np.clip(X, lower, upper)
         V = np.where(out, 0.0, V)  # absorbing walls
         swarm = evaluate_population(problem, X, s.violation_measure)
-        take = better_by_feasibility(swarm, pbest, rng)
-        t1 = take[:, None]
-        pbest = Population(np.where(t1, swarm.X, pbest.X), np.where(t1, swarm.J, pbest.J),
-                           np.where(t1, swarm.G, pbest.G), np.where(take, swarm.violation, pbest.violation),
-                           np.where(take, swarm.feasible, pbest.feasible))
+        pbest = merge(pbest, swarm, better_by_feasibility(swarm, pbest, rng))
         leaders = truncate_by_crowding(update_archive(leaders, swarm), cap, s.engine)
         if archive is not None:
             archive = update_archive(archive, swarm)
