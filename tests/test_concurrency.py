@@ -21,7 +21,8 @@ def _executed(stderr: str) -> tuple[int, int]:
 
 
 def test_two_processes_share_a_results_folder(tmp_path):
-    cfg = write_config(tmp_path / "shared.yaml", small_raw("shared", seeds=N_SEEDS, G_max=12, oracle=False))
+    # ~0.3 s per run, so the two batches overlap even when one process starts a second later
+    cfg = write_config(tmp_path / "shared.yaml", small_raw("shared", seeds=N_SEEDS, t_final=0.5, G_max=12, oracle=False))
     out = tmp_path / "results"
     procs = [subprocess.Popen([MOTORDE, "run", str(cfg), "--out", str(out), "--quiet"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) for _ in range(2)]

@@ -27,7 +27,9 @@ CYCLES = []  # (signal, jobs, finished before kill, skipped on resume) for the r
 @pytest.fixture(scope="module")
 def config(tmp_path_factory):
     d = tmp_path_factory.mktemp("resume")
-    return write_config(d / "resume.yaml", small_raw("resume", seeds=N_SEEDS, G_max=8, oracle=False))
+    # Runs long enough (~0.2-0.5 s each on the numpy engine) that a signal sent after the
+    # third finished run always lands mid-batch, even on an idle machine.
+    return write_config(d / "resume.yaml", small_raw("resume", seeds=N_SEEDS, t_final=0.5, G_max=8, oracle=False))
 
 
 @pytest.fixture(scope="module")
