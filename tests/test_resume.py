@@ -48,9 +48,16 @@ def _jsons(exp):
     return sorted((exp / "runs").glob("*.json"))
 
 
+def _default_sigint() -> None:
+    # A shell that runs the test suite in the background starts it with SIGINT ignored, and
+    # Python then never turns SIGINT into KeyboardInterrupt; a user's Ctrl-C is what we test.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(config, out, jobs):
     return subprocess.Popen([MOTORDE, "run", str(config), "--out", str(out), "--quiet", "--jobs", str(jobs)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=_default_sigint)
 
 
 def _kill_after(proc, exp, n_done, sig, group=False):
