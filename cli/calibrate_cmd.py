@@ -18,6 +18,7 @@ def calibrate(
     from rich.console import Console
 
     from motorde.core.errors import UserError
+    from motorde_cli.errors import print_error
     from motorde.experiments.config import load_yaml
     from motorde.experiments.cvt_calibration import calibrate as run_calibration, resolve_calibration_config
     from motorde.experiments.cvt_family import published
@@ -26,7 +27,7 @@ def calibrate(
     try:
         cfg = resolve_calibration_config(load_yaml(config))
     except UserError as exc:
-        console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        print_error(console, str(exc))
         raise typer.Exit(2)
     res = run_calibration(published(), cfg["calibration"])
     folder = Path(out) if out else Path(cfg["out"]) / cfg["experiment"]
@@ -39,4 +40,4 @@ def calibrate(
     console.print(f"calibrated: {res.values}, phi2_half={res.phi2_half}; held-out median |rel err| "
                   f"Phi1 {100 * s['median_abs_rel_err_phi1_held_out']:.2f} %, Phi2 "
                   f"{100 * s['median_abs_rel_err_phi2_held_out']:.2f} %; Table IV all feasible: "
-                  f"{s['table_IV_all_feasible']}; at bounds: {s['at_bounds']} -> {folder}", highlight=False)
+                  f"{s['table_IV_all_feasible']}; at bounds: {s['at_bounds']} -> {folder}", highlight=False, markup=False)

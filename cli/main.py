@@ -6,7 +6,6 @@ what is allowed, and exit with status 2; nothing in the results folder is touche
 from __future__ import annotations
 
 import signal
-import sys
 from pathlib import Path
 from typing import List, Optional
 
@@ -15,6 +14,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from motorde.core.errors import UserError
+from motorde_cli.errors import print_error
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Reproduce the DC-motor on-line tuning and CVT concurrent design papers.")
@@ -22,7 +22,7 @@ console = Console(stderr=True)
 
 
 def fail(message: str, code: int = 2) -> None:
-    console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    print_error(console, message)
     raise typer.Exit(code)
 
 
@@ -74,7 +74,7 @@ def run(
             bar.stop()
             console.print(f"interrupted: {r.executed} run(s) finished in this batch and kept; "
                           f"{r.skipped} were already finished; {len(r.frame)} row(s) in runs.csv. "
-                          "Run the same command again to resume.", highlight=False, soft_wrap=True)
+                          "Run the same command again to resume.", highlight=False, markup=False, soft_wrap=True)
             raise typer.Exit(130)
         finally:
             signal.signal(signal.SIGTERM, previous)
@@ -83,7 +83,7 @@ def run(
     elsewhere = f" ({report.finished_elsewhere} by another process)" if report.finished_elsewhere else ""
     console.print(f"{report.experiment}: {report.executed} run(s) executed, {report.skipped} finished run(s) "
                   f"skipped{elsewhere}, {len(report.frame)} row(s) in {where} "
-                  f"({report.wall_seconds:.1f} s)", highlight=False, soft_wrap=True)
+                  f"({report.wall_seconds:.1f} s)", highlight=False, markup=False, soft_wrap=True)
     if "diverged" in report.frame and report.frame["diverged"].astype(bool).any():
         n = int(report.frame["diverged"].astype(bool).sum())
         console.print(f"[yellow]warning:[/] {n} run(s) diverged (see the diverged column)", soft_wrap=True)
@@ -103,17 +103,17 @@ def validate(configs: List[Path] = typer.Argument(..., help="Config files to che
             raw = load_yaml(path)
             if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
                 resolve_calibration_config(raw)
-                console.print(f"{path}: ok (cvt calibration)", highlight=False, soft_wrap=True)
+                console.print(f"{path}: ok (cvt calibration)", highlight=False, markup=False, soft_wrap=True)
                 continue
             points = plan(path)
         except UserError as exc:
-            console.print(f"[bold red]error:[/] {path}: {exc}", highlight=False, soft_wrap=True)
+            print_error(console, f"{path}: {exc}")
             failed = True
             continue
         n = sum(len(specs) for _, specs in points)
         family = points[0][0].cfg["family"]
         grid = f", {len(points)} sweep points" if len(points) > 1 or points[0][0].labels else ""
-        console.print(f"{path}: ok ({family}, {n} runs{grid})", highlight=False, soft_wrap=True)
+        console.print(f"{path}: ok ({family}, {n} runs{grid})", highlight=False, markup=False, soft_wrap=True)
     if failed:
         raise typer.Exit(2)
 

@@ -6,9 +6,11 @@ from typing import Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table as RichTable
 
 from motorde.core.errors import UserError
+from motorde_cli.errors import print_error
 
 err = Console(stderr=True)
 
@@ -45,7 +47,7 @@ def stats(
     try:
         res = build_report(results_dir, out, n_boot=n_boot, figures=not no_figures)
     except UserError as exc:
-        err.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        print_error(err, str(exc))
         raise typer.Exit(2)
     con = Console()
     if not con.is_terminal:
@@ -61,6 +63,6 @@ def stats(
             elif t.name == "claims":
                 con.print(_rich(t, SHOWN["claims"]))
     for w in res.warnings:
-        err.print(f"[yellow]warning:[/] {w}", highlight=False, soft_wrap=True)
+        err.print(f"[yellow]warning:[/] {escape(w)}", highlight=False, soft_wrap=True)
     err.print(f"report: {res.out_dir / 'REPORT.md'} ({len(res.tables)} tables, {len(res.figures)} figure files, "
-              f"{len(res.claims)} claims)", highlight=False)
+              f"{len(res.claims)} claims)", highlight=False, markup=False)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import copy
 
 import pytest
-import yaml
 from typer.testing import CliRunner
 
 from motorde_cli.main import app
@@ -63,6 +62,11 @@ CASES = [
     ("missing-algorithms", {k: v for k, v in BASE.items() if k != "algorithms"}, None, ["algorithms", "required"]),
     ("sweep-unknown-key", _set(BASE, "sweep", {"optimiser.CRR": [0.5]}), None, ["sweep.optimiser.CRR", "did you mean 'optimiser.CR'"]),
     ("sweep-bad-value", _set(BASE, "sweep", {"optimiser.CR": [0.5, 2.0]}), None, ["sweep.optimiser.CR", "2.0", "[0, 1]"]),
+    # user text in the message is printed as typed: a newline stays on the one line as "\n", and
+    # rich markup in a key is neither parsed (a stray "[/]" used to raise) nor swallowed
+    ("key-with-newline", _set(BASE, "plant.a\nb", 1), None, ["plant.a\\nb", "unknown key"]),
+    ("key-markup-close-tag", _set(BASE, "plant.[/]", 1), None, ["plant.[/]", "unknown key"]),
+    ("key-markup-style-tag", _set(BASE, "plant.[bold]dtt", 1), None, ["plant.[bold]dtt", "unknown key"]),
     ("not-yaml", None, "experiment: x\nalgorithms: [mde, {name: oracle\n", ["not valid YAML", "line"]),
     ("yaml-not-mapping", None, "- experiment\n- x\n", ["<config>", "mapping"]),
     ("empty-file", None, "", ["<config>", "mapping"]),

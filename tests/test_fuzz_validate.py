@@ -4,7 +4,6 @@ the exit code is always 0 (valid) or 2 (one error line). Some failing cases also
 from __future__ import annotations
 
 import copy
-import math
 from pathlib import Path
 
 import yaml
@@ -38,8 +37,10 @@ scalars = st.one_of(
     st.floats(-3, 3), st.sampled_from([0, 1, -1, 0.0, 0.005, 0.05, 1e-300, 1e300, 2, 5, 25, 0.5, 1.0]),
     st.text(max_size=12), st.sampled_from(["mde", "oracle", "rand/1/bin", "rand/2/dir", "lp", "dask", "..", "",
                                            "current-to-rand/1", "nsga2", "dc_motor"]))
+# keys: arbitrary short text, plus a few that once broke the one-line error (a newline, rich markup)
+keys = st.one_of(st.text(max_size=6), st.sampled_from(["\n", "a\nb", "[/]", "[bold]x", "\x1b[31m", "\t"]))
 values = st.recursive(scalars, lambda inner: st.one_of(st.lists(inner, max_size=7),
-                                                       st.dictionaries(st.text(max_size=6), inner, max_size=3)),
+                                                       st.dictionaries(keys, inner, max_size=3)),
                       max_leaves=12)
 
 
