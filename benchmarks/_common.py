@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -40,3 +43,17 @@ def merge_json(path: Path, key: str, figures: dict) -> None:
     tmp = path.with_suffix(f".json.tmp{os.getpid()}")  # per-process name: two benches never share it
     tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
     tmp.replace(path)  # atomic, so a concurrent reader never sees half a file
+
+
+def probe_in_fresh_interpreters(probe: str) -> dict:
+    """Run the Python source ``probe`` in two fresh interpreters sharing a new numba cache dir:
+    first with it empty (``cold``: compiles), then filled (``warm``: loads). ``probe`` prints
+    one JSON object as its last line; -> {"cold": obj, "warm": obj}."""
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="motorde-numba-cache-") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for label in ("cold", "warm"):
+            p = subprocess.run([sys.executable, "-c", probe], env=env, cwd=ROOT, capture_output=True,
+                               text=True, check=True)
+            out[label] = json.loads(p.stdout.strip().splitlines()[-1])
+    return out

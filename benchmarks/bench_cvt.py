@@ -24,11 +24,7 @@ Figures are merged into ``results/bench.json`` under ``"cvt"`` (read, update tha
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -36,7 +32,7 @@ import numpy as np
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # _common, when run as a script
-from _common import BENCH_JSON, ROOT, machine, merge_json, summary  # noqa: E402
+from _common import BENCH_JSON, ROOT, machine, merge_json, probe_in_fresh_interpreters, summary  # noqa: E402
 
 from motorde.experiments import cvt_family  # noqa: E402
 from motorde.experiments.config import resolve_config  # noqa: E402
@@ -138,14 +134,7 @@ def reference_error(cfg: dict) -> dict:
 
 def compile_times() -> dict:
     """First-call times in fresh interpreters: empty cache dir (cold), then the filled one (warm)."""
-    out = {}
-    with tempfile.TemporaryDirectory(prefix="motorde-numba-cache-") as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        for label in ("cold", "warm"):
-            p = subprocess.run([sys.executable, "-c", _COMPILE_PROBE], env=env, cwd=ROOT, capture_output=True,
-                               text=True, check=True)
-            out[label] = json.loads(p.stdout.strip().splitlines()[-1])
-    return out
+    return probe_in_fresh_interpreters(_COMPILE_PROBE)
 
 
 def _row(label: str, s: dict, extra: str = "") -> str:

@@ -22,21 +22,18 @@ key, write back, so other benchmarks keep theirs).
 from __future__ import annotations
 
 import argparse
-import copy
-import json
 import os
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from motorde.experiments import dc_motor as dm
-from motorde.experiments.schema import resolve
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # _common, when run as a script
+from _common import BENCH_JSON, merge_json, probe_in_fresh_interpreters  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+from motorde.experiments import dc_motor as dm  # noqa: E402
+from motorde.experiments.schema import resolve  # noqa: E402
 VARIANT = {"name": "current-to-rand/1", "F": 0.5, "K": 0.4}
 BASE_SEED = 2017
 SEED = 0  # a run that does not diverge with the defaults, so it covers all 590 windows
@@ -84,16 +81,10 @@ def _timed_runs(cfg: dict, repeats: int, seed: int = SEED) -> dict:
 
 def _compile_times() -> dict:
     """First-call time in fresh interpreters: empty cache dir (cold), then the filled one (warm)."""
-    out = {}
-    with tempfile.TemporaryDirectory(prefix="motorde-numba-cache-") as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        for label in ("cold", "warm"):
-            p = subprocess.run([sys.executable, "-c", _COMPILE_PROBE], env=env, cwd=ROOT, capture_output=True,
-                               text=True, check=True)
-            r = json.loads(p.stdout.strip().splitlines()[-1])
-            # the probe's run is tiny; subtract its steady-state time to isolate the compile / load
-            r["jit_s"] = max(r["first_call_s"] - r["second_call_s"], 0.0)
-            out[label] = r
+    out = probe_in_fresh_interpreters(_COMPILE_PROBE)
+    for r in out.values():
+        # the probe's run is tiny; subtract its steady-state time to isolate the compile / load
+        r["jit_s"] = max(r["first_call_s"] - r["second_call_s"], 0.0)
     return out
 
 
@@ -109,27 +100,13 @@ def _scaling(repeats: int) -> list[dict]:
     return rows
 
 
-def _merge_json(path: Path, key: str, figures: dict) -> None:
-    data = {}
-    if path.exists():
-        try:
-            data = json.loads(path.read_text())
-        except json.JSONDecodeError:
-            data = {}
-    data[key] = figures
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
-    tmp.replace(path)  # atomic, so a concurrent reader never sees half a file
-
-
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--quick", action="store_true", help="numpy reference on t_f = 0.6 s, scaled up")
     ap.add_argument("--no-compile", action="store_true", help="skip the cold/warm JIT subprocesses")
     ap.add_argument("--no-scaling", action="store_true")
-    ap.add_argument("--out", type=Path, default=ROOT / "results" / "bench.json")
+    ap.add_argument("--out", type=Path, default=BENCH_JSON)
     args = ap.parse_args(argv)
 
     load0 = list(os.getloadavg())  # the machine is shared: record how busy it was
@@ -194,7 +171,7 @@ def main(argv: list[str] | None = None) -> dict:
                   f"{r['n_evaluations']:>9}{r['us_per_eval']:>9.3f}{str(r['diverged']):>10}")
         figures["scaling"] = sc
     figures["machine"] = {"cpus": os.cpu_count(), "loadavg_at_start": load0, "loadavg_at_end": list(os.getloadavg())}
-    _merge_json(args.out, "dc_motor", figures)
+    merge_json(args.out, "dc_motor", figures)
     print(f"\nwrote {args.out} [dc_motor]")
     return figures
 

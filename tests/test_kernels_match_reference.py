@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from motorde.controllers.inverse_dynamics import ACCELERATION_ESTIMATES
-from motorde.core.problem import Population, evaluate_population, violation
+from motorde.core.problem import Population, violation
 from motorde.experiments import dc_motor as dm
 from motorde.experiments.schema import resolve
 from motorde.kernels import dc_kernels as K

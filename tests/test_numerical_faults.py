@@ -5,7 +5,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-import pytest
 
 from motorde.core.problem import evaluate_population
 from motorde.experiments import dc_motor

@@ -16,7 +16,7 @@ import yaml
 
 from motorde.experiments.cvt_family import DESIGN_COLUMNS, make_problem, published, resolve_config_defaults
 from motorde.optimisers.pareto import dominates, nondominated_mask
-from motorde.problems.cvt import constraints, hypervolume_2d
+from motorde.problems.cvt import hypervolume_2d
 
 
 def _fmt(v) -> str:

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 

@@ -8,7 +8,7 @@ constraints g1..g4 even though g3/g4 are vectors, so violation *counting* works 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np

@@ -28,7 +28,7 @@ from motorde.core.seeding import STREAM_OPTIMISER, run_generator
 from motorde.experiments.schema import Field, algorithm_entries, resolve
 from motorde.optimisers import registry
 from motorde.optimisers.archive import update_archive
-from motorde.optimisers.de_variants import VARIANTS, min_population
+from motorde.optimisers.de_variants import min_population
 from motorde.optimisers.mde import DESettings, mde_optimise
 from motorde.optimisers.pareto import nondominated_mask
 from motorde.optimisers.selection import TIE_RULES
@@ -73,25 +73,13 @@ def resolve_algorithms(entries: list) -> list[dict]:
     out = []
     for path, name, entry in algorithm_entries(entries, ALGORITHMS, lambda _: {"name", "variants", "params"}):
         if name == "mde":
-            from motorde.experiments.dc_motor import _variant_entry_check
-            variants = entry.get("variants")
-            if not isinstance(variants, list) or not variants:
-                raise ConfigError(f"{path}.variants", variants, "a non-empty list of {name, F, K}")
-            de = []
-            for j, v in enumerate(variants):
-                problem = _variant_entry_check(v)
-                if problem:
-                    bad = v.get("name") if isinstance(v, dict) and v.get("name") not in VARIANTS else v
-                    raise ConfigError(f"{path}.variants[{j}]", bad, problem)
-                de.append({"name": v["name"], "F": float(v["F"]), "K": float(v.get("K", 0.0))})
-            names = [v["name"] for v in de]
-            if len(set(names)) != len(names):
-                raise ConfigError(f"{path}.variants", names, "each variant at most once")
+            from motorde.experiments.dc_motor import resolve_de_variants
+            de = resolve_de_variants(entry.get("variants"), path)
             out.append({"name": name, "de_variants": de, "variants": [], "params": {}})
         else:
             if "variants" in entry:
                 raise ConfigError(f"{path}.variants", entry["variants"], f"no variants for algorithm {name}")
-            params = resolve(registry.ONLINE_OPTIMISERS[name][1], entry.get("params", {}), f"{path}.params")
+            params = resolve(registry.ONLINE_OPTIMISERS[name].params_schema, entry.get("params", {}), f"{path}.params")
             out.append({"name": name, "variants": [], "params": params})
     return out
 

@@ -17,14 +17,15 @@ import numpy as np
 
 from motorde.controllers.inverse_dynamics import (ACCELERATION_ESTIMATES, KD, KP, P1P6_SIGNS, W_REF,
                                                   acceleration_estimate, control)
+from motorde.core.errors import ConfigError
 from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
 from motorde.experiments.online import OnlineSettings, solve_window
-from motorde.experiments.schema import REQUIRED, Field
+from motorde.experiments.schema import Field
 from motorde.optimisers.de_variants import BOUNDS_HANDLING, VARIANTS
 from motorde.optimisers.mde import DESettings, mde_optimise
 from motorde.optimisers.selection import SURVIVAL, TIE_RULES
 from motorde.plants.dc_motor import euler_step, true_parameters
-from motorde.problems.dc_window import QUADRATURES, ControlContext, DCWindowProblem, WindowData, filtered
+from motorde.problems.dc_window import QUADRATURES, ControlContext, DCWindowProblem, WindowData
 
 FILTERS = ("ema", "two_tap", "none")
 ONLINE_ALGORITHMS = ("mde", "oracle")  # extended by registry (nsga2, pso)
@@ -51,6 +52,23 @@ def _variant_entry_check(v) -> str | None:
         if not isinstance(val, (int, float)) or isinstance(val, bool) or not (0.0 < val <= 2.0 or (key == "K" and val == 0.0)):
             return f"{key} a number in (0, 2]"
     return None
+
+
+def resolve_de_variants(variants, path: str) -> list[dict]:
+    """Validate an ``mde`` entry's ``variants`` list; -> [{name, F, K}] (K = 0 when absent)."""
+    if not isinstance(variants, list) or not variants:
+        raise ConfigError(f"{path}.variants", variants, "a non-empty list of {name, F, K}")
+    resolved = []
+    for j, v in enumerate(variants):
+        problem = _variant_entry_check(v)
+        if problem:
+            bad = v.get("name") if isinstance(v, dict) and v.get("name") not in VARIANTS else v
+            raise ConfigError(f"{path}.variants[{j}]", bad, problem)
+        resolved.append({"name": v["name"], "F": float(v["F"]), "K": float(v.get("K", 0.0))})
+    names = [v["name"] for v in resolved]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"{path}.variants", names, "each variant at most once")
+    return resolved
 
 
 SCHEMA = {

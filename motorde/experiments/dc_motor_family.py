@@ -5,7 +5,7 @@ from motorde.core.errors import ConfigError
 from motorde.experiments import dc_motor
 from motorde.experiments.schema import algorithm_entries, resolve
 from motorde.optimisers import registry
-from motorde.optimisers.de_variants import VARIANTS, min_population
+from motorde.optimisers.de_variants import min_population
 
 SCHEMA = dc_motor.SCHEMA
 BUILTIN = ("mde", "oracle")
@@ -21,26 +21,14 @@ def resolve_algorithms(entries: list) -> list[dict]:
     out = []
     for path, name, entry in algorithm_entries(entries, names, lambda _: {"name", "variants", "params"}):
         if name == "mde":
-            variants = entry.get("variants")
-            if not isinstance(variants, list) or not variants:
-                raise ConfigError(f"{path}.variants", variants, "a non-empty list of {name, F, K}")
-            resolved = []
-            for j, v in enumerate(variants):
-                problem = dc_motor._variant_entry_check(v)
-                if problem:
-                    bad = v.get("name") if isinstance(v, dict) and v.get("name") not in VARIANTS else v
-                    raise ConfigError(f"{path}.variants[{j}]", bad, problem)
-                resolved.append({"name": v["name"], "F": float(v["F"]), "K": float(v.get("K", 0.0))})
-            seen = [v["name"] for v in resolved]
-            if len(set(seen)) != len(seen):
-                raise ConfigError(f"{path}.variants", seen, "each variant at most once")
+            resolved = dc_motor.resolve_de_variants(entry.get("variants"), path)
             out.append({"name": name, "variants": resolved, "params": {}})
         else:
             if "variants" in entry:
                 raise ConfigError(f"{path}.variants", entry["variants"], f"no variants for algorithm {name}")
             params = entry.get("params", {})
             if name in registry.ONLINE_OPTIMISERS:
-                params = resolve(registry.ONLINE_OPTIMISERS[name][1], params, f"{path}.params")
+                params = resolve(registry.ONLINE_OPTIMISERS[name].params_schema, params, f"{path}.params")
             elif params:
                 raise ConfigError(f"{path}.params", params, f"no params for algorithm {name}")
             out.append({"name": name, "variants": [{"name": name}], "params": params})

@@ -470,6 +470,17 @@ def column_max(J, idx, n_idx, col):
 
 
 @njit(**_JIT)
+def feasible_indices(feas, n, idx):
+    """Write the indices of the feasible rows among 0..n-1 into idx[:nf], in order; -> nf."""
+    nf = 0
+    for i in range(n):
+        if feas[i]:
+            idx[nf] = i
+            nf += 1
+    return nf
+
+
+@njit(**_JIT)
 def rank_secondary(J, viol, feas, n, mode, w1, w2, eta, sec):
     """sec (n,): the ``secondary`` key of ``constrained_order(pop, ranking_key(pop, mode))``.
 
@@ -477,11 +488,7 @@ def rank_secondary(J, viol, feas, n, mode, w1, w2, eta, sec):
     infeasible: the violation. Returns the index of x_best (position 0 of the order).
     """
     idx = np.empty(n, np.int64)
-    nf = 0
-    for i in range(n):
-        if feas[i]:
-            idx[nf] = i
-            nf += 1
+    nf = feasible_indices(feas, n, idx)
     for i in range(n):
         sec[i] = viol[i]
     if mode == RANK_J1:
@@ -507,11 +514,7 @@ def choose(J, viol, feas, n, rule, w1, w2, eta):
     with the smallest L_p (J_max over the feasible members) or J1, ties to the lower index.
     """
     idx = np.empty(n, np.int64)
-    nf = 0
-    for i in range(n):
-        if feas[i]:
-            idx[nf] = i
-            nf += 1
+    nf = feasible_indices(feas, n, idx)
     if nf == 0:
         best = 0
         for i in range(1, n):

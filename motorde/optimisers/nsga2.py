@@ -259,12 +259,3 @@ def nsga2_optimise(problem: Problem, pop: Population, archive: Population | None
             archive = update_archive(archive, pop)
     return pop, archive
 
-
-def nsga2_factory(cfg: dict, params: dict):
-    """On-line-loop factory: ``cfg`` needs ``optimiser.{NP, G_max, violation_measure}`` (and
-    ``engine``, numpy when absent)."""
-    o = cfg["optimiser"]
-    s = NSGA2Settings(NP=o["NP"], G_max=o["G_max"], violation_measure=o["violation_measure"],
-                      engine=o.get("engine", "numpy"),
-                      **{k: params[k] for k in PARAMS_SCHEMA if k in params})
-    return lambda problem, pop, archive, rng: nsga2_optimise(problem, pop, archive, rng, s)

@@ -144,12 +144,3 @@ def pso_optimise(problem: Problem, pop: Population, archive: Population | None,
             archive = update_archive(archive, swarm)
     return pbest, archive
 
-
-def pso_factory(cfg: dict, params: dict):
-    """On-line-loop factory: ``cfg`` needs ``optimiser.{NP, G_max, violation_measure}`` (and
-    ``engine``, numpy when absent)."""
-    o = cfg["optimiser"]
-    s = PSOSettings(NP=o["NP"], G_max=o["G_max"], violation_measure=o["violation_measure"],
-                    engine=o.get("engine", "numpy"),
-                    **{k: params[k] for k in PARAMS_SCHEMA if k in params})
-    return lambda problem, pop, archive, rng: pso_optimise(problem, pop, archive, rng, s)

@@ -22,7 +22,7 @@ is precisely the "plain" sensitivity equation that ignores the jump terms (readi
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numba import njit

@@ -27,7 +27,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from motorde.core.problem import Evaluation
-from motorde.optimisers.pareto import nondominated_mask
 
 PROBLEMS = ("zdt1", "zdt2", "zdt3", "tnk", "srn")
 
