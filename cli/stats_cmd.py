@@ -64,5 +64,5 @@ def stats(
                 con.print(_rich(t, SHOWN["claims"]))
     for w in res.warnings:
         err.print(f"[yellow]warning:[/] {escape(w)}", highlight=False, soft_wrap=True)
-    err.print(f"report: {res.out_dir / 'REPORT.md'} ({len(res.tables)} tables, {len(res.figures)} figure files, "
+    err.print(f"report: {res.out_dir / 'REPORT.md'} ({len(res.tables) + len(res.cvt_tables)} tables, {len(res.figures)} figure files, "
               f"{len(res.claims)} claims)", highlight=False, markup=False)

@@ -133,7 +133,7 @@ def test_failing_cvt_module_does_not_crash_the_report(tmp_path, monkeypatch):
     write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
     fake = types.ModuleType("motorde.analysis.cvt_report")
 
-    def boom(results_dir, out_dir):
+    def boom(results_dir, out_dir, written=None):
         raise RuntimeError("broken")
     fake.write_cvt_report = boom
     monkeypatch.setitem(sys.modules, "motorde.analysis.cvt_report", fake)
@@ -145,7 +145,7 @@ def test_cvt_claims_are_appended_when_the_module_exists(tmp_path, monkeypatch):
     r = synthetic_results(tmp_path / "r")
     write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
     fake = types.ModuleType("motorde.analysis.cvt_report")
-    fake.write_cvt_report = lambda results_dir, out_dir: [
+    fake.write_cvt_report = lambda results_dir, out_dir, written=None: [
         {"claim": "CVT1", "statement": "s", "verdict": "reproduced", "evidence": "e"}]
     monkeypatch.setitem(sys.modules, "motorde.analysis.cvt_report", fake)
     res = report.build_report(r, figures=False, n_boot=200)
@@ -206,6 +206,17 @@ def test_png_figures_are_non_blank_images(real):
 def test_pdf_figures_are_pdfs(real):
     pdfs = [p for p in real[0].figures if p.suffix == ".pdf"]
     assert pdfs and all(p.read_bytes()[:4] == b"%PDF" for p in pdfs)
+
+
+def test_rerunning_stats_rewrites_identical_files(real, tmp_path):
+    # same runs -> byte-identical report (PDFs carry no creation date), so a committed report
+    # changes only when the results do
+    first = real[0]
+    again = report.build_report(first.out_dir.parent / "results", tmp_path / "again", n_boot=300)
+    files = sorted(p.relative_to(first.out_dir) for p in first.out_dir.rglob("*") if p.is_file() and p.name != "REPORT.md")
+    assert files
+    for rel in files:
+        assert (again.out_dir / rel).read_bytes() == (first.out_dir / rel).read_bytes(), rel
 
 
 def test_expected_figures_exist(real):

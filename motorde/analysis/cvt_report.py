@@ -3,7 +3,8 @@
 ``write_cvt_report(results_dir, out_dir)`` looks for experiments of family ``cvt`` under
 ``results_dir`` (``<exp>/resolved_config.yaml`` + ``runs.csv``), writes
 ``out_dir/tables/cvt_*.{csv,md,tex}`` and ``out_dir/figures/cvt_*.{png,pdf}`` and returns the
-claims rows ``{claim, description, paper, reproduced, verdict, evidence}``.
+claims rows ``{claim, description, paper, reproduced, verdict, evidence}``; the files it wrote
+are appended to ``written`` (as stems, without suffix) for the report to list.
 """
 from __future__ import annotations
 
@@ -65,7 +66,9 @@ def _find(results_dir: Path) -> dict[str, tuple[dict, pd.DataFrame, Path]]:
 def _save(fig, stem: Path) -> None:
     stem.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(stem.with_suffix(".png"), dpi=130, bbox_inches="tight")
-    fig.savefig(stem.with_suffix(".pdf"), bbox_inches="tight")
+    from motorde.analysis.figures import PDF_METADATA
+
+    fig.savefig(stem.with_suffix(".pdf"), bbox_inches="tight", metadata=PDF_METADATA)
 
 
 def _mde_fronts(exp_dir: Path, df: pd.DataFrame) -> list[tuple[int, np.ndarray, np.ndarray]]:
@@ -80,8 +83,11 @@ def _mde_fronts(exp_dir: Path, df: pd.DataFrame) -> list[tuple[int, np.ndarray, 
     return sorted(out, key=lambda t: t[0])
 
 
-def write_cvt_report(results_dir: Path, out_dir: Path) -> list[dict]:
-    """Write the CVT tables and figures; return the claims rows (empty if no CVT results)."""
+def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | None = None) -> list[dict]:
+    """Write the CVT tables and figures; return the claims rows (empty if no CVT results).
+
+    ``written``, when given, receives the stem of every table (``tables/cvt_*``) and figure
+    (``figures/cvt_*``) written, in order."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -92,6 +98,15 @@ def write_cvt_report(results_dir: Path, out_dir: Path) -> list[dict]:
         return []
     out_dir = Path(out_dir)
     tables, figures = out_dir / "tables", out_dir / "figures"
+    written = [] if written is None else written
+
+    def table(df: pd.DataFrame, name: str, caption: str = "") -> None:
+        write_table(df, tables / name, caption)
+        written.append(tables / name)
+
+    def save(fig, name: str) -> None:
+        _save(fig, figures / name)
+        written.append(figures / name)
     pub = published()
     cfg = (found.get("mde") or found.get("ga"))[0]
     cfg = resolve_config_defaults(cfg)
@@ -110,7 +125,7 @@ def write_cvt_report(results_dir: Path, out_dir: Path) -> list[dict]:
                           "phi1_model": ev.J[:, 0], "phi2_model": ev.J[:, 1], "feasible": feas})
     pubdf["violated"] = [",".join(f"g{j + 1}" for j in np.flatnonzero(g > 0)) for g in ev.G]
     pubdf["row"] = [r[1] for r in rows]
-    write_table(pubdf, tables / "cvt_published_designs",
+    table(pubdf, "cvt_published_designs",
                 "Published designs (Tables I, IV) re-evaluated under the calibrated model")
     iv = pubdf["table"] == "IV"
     rel = (pubdf[["phi1_model", "phi2_model"]].to_numpy() / pubdf[["phi1_paper", "phi2_paper"]].to_numpy() - 1)
@@ -139,7 +154,7 @@ def write_cvt_report(results_dir: Path, out_dir: Path) -> list[dict]:
             "paper_minutes": [paper_t2[v]["minutes"] for v in t2["variant"]],
             "converged": t2["converged"], "iterations": t2["iterations"], "wall_seconds": t2["wall_seconds"],
             "phi1": t2["phi1"], "phi2": t2["phi2"], **{c: t2[c] for c in DESIGN_COLUMNS}})
-        write_table(t2df, tables / "cvt_table_II", "Table II: goal-attainment runs (ours vs paper)")
+        table(t2df, "cvt_table_II", "Table II: goal-attainment runs (ours vs paper)")
         n_conv = int(t2df["converged"].sum())
         claims.append({"claim": "cvt_ga_start_sensitivity", "description": "Goal attainment is sensitive to "
                        "its start point", "paper": "2 of 10 Table II runs converge",
@@ -185,7 +200,7 @@ def write_cvt_report(results_dir: Path, out_dir: Path) -> list[dict]:
         t1df["p_paper"] = [json.dumps(paper_t1[d]["p"]) for d in t1df["design"]]
         t1df["phi1_N"] = t1df["phi1"] / W_ours[0]
         t1df["phi2_N"] = t1df["phi2"] / W_ours[1]
-        write_table(t1df, tables / "cvt_table_I", "Table I: single-objective optima and goal-attainment solutions")
+        table(t1df, "cvt_table_I", "Table I: single-objective optima and goal-attainment solutions")
         Wp = np.array(pub["W"])
         claims.append({"claim": "cvt_W", "description": "Normalisation W from the two single-objective optima",
                        "paper": f"W = {Wp.tolist()}",
@@ -202,7 +217,7 @@ def write_cvt_report(results_dir: Path, out_dir: Path) -> list[dict]:
         pt3 = pub["table_III"]
         t3 = pd.DataFrame({"seed": mde["seed"], "n_nondominated": mde["n_nondominated"],
                            "hypervolume": mde["hypervolume"], "CR": mde["CR"], "wall_seconds": mde["wall_seconds"]})
-        write_table(t3, tables / "cvt_table_III", f"Table III: non-dominated solutions per MDE run (paper mean "
+        table(t3, "cvt_table_III", f"Table III: non-dominated solutions per MDE run (paper mean "
                     f"{np.mean(pt3['n_nondominated']):.1f} in {np.mean(pt3['hours']):.2f} h)")
         fronts = _mde_fronts(exp_dir, mde)
         ref = np.asarray(mcfg.get("hypervolume_ref", [1.3, 1400.0]), float)
@@ -214,13 +229,13 @@ def write_cvt_report(results_dir: Path, out_dir: Path) -> list[dict]:
             mde_merged = J[nd][order]
             t4 = pd.DataFrame(X[nd][order], columns=list(DESIGN_COLUMNS))
             t4["phi1"], t4["phi2"] = mde_merged[:, 0], mde_merged[:, 1]
-            write_table(t4, tables / "cvt_table_IV", "Table IV: merged non-dominated set of all MDE runs")
+            table(t4, "cvt_table_IV", "Table IV: merged non-dominated set of all MDE runs")
             fig, ax = plt.subplots(figsize=(6, 4.5))
             for seed, Jf, _ in fronts:
                 ax.plot(*Jf[np.argsort(Jf[:, 0])].T, ".", ms=4, label=f"seed {seed}")
             ax.set_xlabel(r"$\Phi_1$"), ax.set_ylabel(r"$\Phi_2$"), ax.set_title("MDE fronts per run (cf. Fig. 4)")
             ax.legend(fontsize=6, ncol=2)
-            _save(fig, figures / "cvt_fronts")
+            save(fig, "cvt_fronts")
             plt.close(fig)
             fig, ax = plt.subplots(figsize=(6, 4.5))
             ax.plot(*mde_merged.T, "o-", ms=4, label="merged MDE front (ours)")
@@ -231,13 +246,13 @@ def write_cvt_report(results_dir: Path, out_dir: Path) -> list[dict]:
                 ax.plot(*ga_pts.T, "*", ms=12, label="goal attainment (ours)")
             ax.set_xlabel(r"$\Phi_1$"), ax.set_ylabel(r"$\Phi_2$"), ax.set_title("Merged front (cf. Fig. 5)")
             ax.legend(fontsize=7)
-            _save(fig, figures / "cvt_merged_front")
+            save(fig, "cvt_merged_front")
             plt.close(fig)
             hv_ours = hypervolume_2d(mde_merged, ref)
             hv_pub = hypervolume_2d(pj[feas[iv.to_numpy()]], ref)
-            write_table(pd.DataFrame([{"set": "merged MDE front (ours)", "hypervolume": hv_ours, "ref": json.dumps(ref.tolist())},
-                                      {"set": "Table IV re-evaluated", "hypervolume": hv_pub, "ref": json.dumps(ref.tolist())}]),
-                        tables / "cvt_hypervolume", "Hypervolume, same reference point")
+            table(pd.DataFrame([{"set": "merged MDE front (ours)", "hypervolume": hv_ours, "ref": json.dumps(ref.tolist())},
+                                {"set": "Table IV re-evaluated", "hypervolume": hv_pub, "ref": json.dumps(ref.tolist())}]),
+                  "cvt_hypervolume", "Hypervolume, same reference point")
             claims.append({"claim": "cvt_mde_hypervolume", "description": "Our merged MDE front vs the published "
                            "Table IV designs re-evaluated under our model (same reference point)", "paper": "n/a",
                            "reproduced": f"HV ours {hv_ours:.2f} vs published {hv_pub:.2f}",

@@ -205,18 +205,25 @@ def make_parameters(selected) -> plt.Figure | None:
     return fig
 
 
+# no creation date in the PDFs, so that re-running `motorde stats` on the same runs rewrites
+# byte-identical figure files and a committed report shows no spurious changes
+PDF_METADATA = {"CreationDate": None}
+
+
 def save(fig: plt.Figure, out_dir: Path, name: str) -> list[Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / f"{name}.png", out_dir / f"{name}.pdf"]
     fig.savefig(paths[0], dpi=120)
-    fig.savefig(paths[1])
+    fig.savefig(paths[1], metadata=PDF_METADATA)
     plt.close(fig)
     return paths
 
 
 def all_figures(experiments: dict, out_dir: Path, warnings: list[str] | None = None) -> list[Path]:
     warnings = [] if warnings is None else warnings
+    if not experiments:  # no DC-motor results at all: nothing is missing, so nothing to warn about
+        return []
     selected = best_runs(experiments)
     exp1_first = sorted(selected, key=lambda s: (not s[0].startswith("exp1"), s[0]))
     jobs = []
