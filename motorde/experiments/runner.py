@@ -229,27 +229,55 @@ def locked(exp_dir: Path) -> Iterator[None]:
             fcntl.flock(fh, fcntl.LOCK_UN)
 
 
+def _belongs(cfg: dict, row) -> bool:
+    """Whether ``row`` is a finished run of ``cfg``: its run_key is the one this config gives
+    its (algorithm, variant, seed)."""
+    if not isinstance(row, dict):
+        return False
+    alg = next((a for a in cfg["algorithms"] if a["name"] == row.get("algorithm")), None)
+    if alg is None:
+        return False
+    var = next((v for v in alg["variants"] if v["name"] == row.get("variant")), None)
+    try:
+        seed = int(row.get("seed", -1))
+    except (TypeError, ValueError):
+        return False
+    return var is not None and row.get("run_key") == run_key(cfg, alg, var, seed)
+
+
+# floats must come back bit for bit, so that a kept row is written back unchanged: pandas 3
+# parses exactly by default (and deprecates the option), pandas 2 needs round_trip
+_EXACT_FLOATS = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+
+
+def _rows_without_run_files(cfg: dict, exp_dir: Path, have: set[str]) -> list[dict]:
+    """Rows of the existing runs.csv that belong to ``cfg`` but whose per-run files are absent
+    (a committed results folder, or a deleted ``runs/``). Rebuilding runs.csv keeps them, so a
+    partial batch never drops finished runs; a run computed again replaces its row."""
+    path = exp_dir / "runs.csv"
+    if not path.exists():
+        return []
+    try:
+        old = pd.read_csv(path, **_EXACT_FLOATS)
+    except (OSError, ValueError, UnicodeDecodeError, pd.errors.ParserError):
+        return []
+    if "run_key" not in old:
+        return []
+    return [r for r in old.to_dict("records") if r["run_key"] not in have and _belongs(cfg, r)]
+
+
 def collect(cfg: dict, exp_dir: Path, labels: dict | None = None) -> pd.DataFrame:
-    """Rows of every stored run whose key matches the current config (swept keys as columns)."""
+    """Rows of every finished run whose key matches the current config (swept keys as columns):
+    the per-run files, plus the rows of runs.csv that have none (``_rows_without_run_files``)."""
     rows = []
     for path in sorted((exp_dir / "runs").glob("*.json")):
         try:
             row = json.loads(path.read_text())
         except (OSError, json.JSONDecodeError, UnicodeDecodeError):
             continue
-        if not isinstance(row, dict):
-            continue
-        alg = next((a for a in cfg["algorithms"] if a["name"] == row.get("algorithm")), None)
-        if alg is None:
-            continue
-        var = next((v for v in alg["variants"] if v["name"] == row.get("variant")), None)
-        try:
-            seed = int(row.get("seed", -1))
-        except (TypeError, ValueError):
-            continue
-        if var is None or row.get("run_key") != run_key(cfg, alg, var, seed):
-            continue
-        rows.append(row)
+        if _belongs(cfg, row):
+            rows.append(row)
+    rows += _rows_without_run_files(cfg, exp_dir, {r["run_key"] for r in rows})
     label_cols = list(label_columns(labels or {}))
     if not rows:
         return pd.DataFrame(columns=COMMON_COLUMNS + label_cols)
