@@ -27,12 +27,19 @@ def small_raw(name: str = "tiny", seeds: int = 2, t_final: float = 0.15, G_max: 
            "algorithms": [{"name": "mde", "variants": [{"name": "current-to-rand/1", "F": 0.5, "K": 0.4}]}]}
     if oracle:
         raw["algorithms"].append({"name": "oracle"})
+    return with_sections(raw, **sections)
+
+
+def with_sections(raw: dict, **sections) -> dict:
+    """A copy of ``raw`` with each mapping in ``sections`` merged into its section and any other
+    value replacing the key."""
+    raw = copy.deepcopy(raw)
     for section, values in sections.items():
         if isinstance(values, dict):
             raw.setdefault(section, {}).update(values)
         else:
             raw[section] = values
-    return copy.deepcopy(raw)
+    return raw
 
 
 def write_config(path: Path, raw: dict) -> Path:

@@ -10,20 +10,14 @@ import pytest
 import yaml
 
 from motorde.analysis import report
-from reliability_helpers import run_cli
+from reliability_helpers import run_cli, with_sections
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
 def _small(name: str, **changes) -> dict:
-    raw = yaml.safe_load((ROOT / "configs" / f"{name}.yaml").read_text())
-    for section, values in changes.items():
-        if isinstance(values, dict):
-            raw.setdefault(section, {}).update(values)
-        else:
-            raw[section] = values
-    return raw
+    return with_sections(yaml.safe_load((ROOT / "configs" / f"{name}.yaml").read_text()), **changes)
 
 
 @pytest.fixture(scope="module")
@@ -44,8 +38,13 @@ def cvt_results(tmp_path_factory) -> Path:
     return out
 
 
-def test_stats_writes_every_cvt_table_in_three_formats(cvt_results):
-    res = report.build_report(cvt_results, n_boot=50)
+@pytest.fixture(scope="module")
+def res(cvt_results):
+    """The report of those runs, built once for the tests that only read it."""
+    return report.build_report(cvt_results, n_boot=50)
+
+
+def test_stats_writes_every_cvt_table_in_three_formats(res):
     tables = {p.name for p in res.cvt_tables}
     assert {"cvt_table_I", "cvt_table_II", "cvt_table_III", "cvt_table_IV", "cvt_published_designs",
             "cvt_hypervolume"} <= tables
@@ -56,8 +55,7 @@ def test_stats_writes_every_cvt_table_in_three_formats(cvt_results):
     assert len(pd.read_csv(res.out_dir / "tables" / "cvt_table_III.csv")) == 2
 
 
-def test_stats_draws_both_cvt_figures_and_counts_them(cvt_results):
-    res = report.build_report(cvt_results, n_boot=50)
+def test_stats_draws_both_cvt_figures_and_counts_them(res):
     pngs = {p.name for p in res.figures if p.suffix == ".png"}
     assert {"cvt_fronts.png", "cvt_merged_front.png"} <= pngs
     for p in res.figures:
@@ -66,8 +64,7 @@ def test_stats_draws_both_cvt_figures_and_counts_them(cvt_results):
             assert p.read_bytes()[:8] == PNG_MAGIC
 
 
-def test_report_md_has_the_cvt_section_and_no_dc_motor_sections(cvt_results):
-    res = report.build_report(cvt_results, n_boot=50)
+def test_report_md_has_the_cvt_section_and_no_dc_motor_sections(res):
     md = (res.out_dir / "REPORT.md").read_text()
     assert md.startswith("# Reproduction report: CVT concurrent design (IJNME 2007)")
     assert "## CVT concurrent design (IJNME 2007): Tables I-IV" in md
@@ -78,8 +75,7 @@ def test_report_md_has_the_cvt_section_and_no_dc_motor_sections(cvt_results):
     assert not any("fig3_velocity" in w or ".npz" in w for w in res.warnings), res.warnings
 
 
-def test_cvt_claims_reach_claims_csv(cvt_results):
-    res = report.build_report(cvt_results, n_boot=50)
+def test_cvt_claims_reach_claims_csv(res):
     claims = pd.read_csv(res.out_dir / "claims.csv").set_index("claim")
     for claim in ("cvt_model_calibration", "cvt_W", "cvt_mde_feasible_front", "cvt_ga_start_sensitivity"):
         assert claim in claims.index, claims.index.tolist()

@@ -17,6 +17,7 @@ def test_partial_batch_keeps_rows_without_run_files(tmp_path):
     out = tmp_path / "results"
     assert run_cli("run", cfg, "--out", out, "--quiet").returncode == 0
     csv = out / "keep" / "runs.csv"
+    before = shutil.copy(csv, tmp_path / "before.csv")
     full = _lines(csv)
     assert len(full) == 1 + 3 + 1  # header, 3 mde seeds, the oracle
     shutil.rmtree(out / "keep" / "runs")  # what a fresh clone of a committed results/ looks like
@@ -29,7 +30,7 @@ def test_partial_batch_keeps_rows_without_run_files(tmp_path):
     kept = [ln for ln in full if ",mde," in ln and not ln.split(",")[3] == "0"]
     assert len(kept) == 2 and all(ln in after for ln in kept)
     # the recomputed runs (seed 0, the oracle) give the same results as before
-    assert result_columns(read_runs(csv)).equals(result_columns(read_runs_from_lines(tmp_path, full)))
+    assert result_columns(read_runs(csv)).equals(result_columns(read_runs(before)))
 
 
 def test_rows_of_another_config_are_not_adopted(tmp_path):
@@ -43,8 +44,3 @@ def test_rows_of_another_config_are_not_adopted(tmp_path):
     df = read_runs(out / "same" / "runs.csv")
     assert len(df) == 2 and sorted(df["seed"]) == [0, 0]  # mde seed 0 and the oracle, t_final 0.2 only
 
-
-def read_runs_from_lines(tmp_path, lines):
-    path = tmp_path / "before.csv"
-    path.write_text("\n".join(lines) + "\n")
-    return read_runs(path)
