@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pandas as pd
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 REQUIRED = ["experiment", "algorithm", "variant", "seed", "mean_abs_error", "max_abs_error", "mean_nds", "u_min",
             "u_max", "diverged", "wall_seconds", "motorde_version", "git_commit", "config_hash"]
 

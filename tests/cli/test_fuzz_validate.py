@@ -18,7 +18,7 @@ runner = CliRunner()
 COUNTS = {"configs": [0, 0], "yaml": [0, 0]}  # [valid, rejected]
 BASE = small_raw("fuzz")
 BASE["sweep"] = {}
-BASE_TEXT = Path(__file__).resolve().parents[1].joinpath("configs", "exp1.yaml").read_text()
+BASE_TEXT = Path(__file__).resolve().parents[2].joinpath("configs", "exp1.yaml").read_text()
 
 PATHS = [("seeds",), ("base_seed",), ("jobs",), ("backend",), ("scheduler",), ("family",), ("experiment",),
          ("plant",), ("plant", "dt"), ("plant", "t_final"), ("plant", "x0"), ("plant", "noise_std"),

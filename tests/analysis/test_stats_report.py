@@ -15,7 +15,7 @@ import yaml
 from motorde.analysis import figures, report
 from motorde.analysis.published import PERFORMANCE_TABLES, WILCOXON_TABLES
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ["rand/1/bin", "best/1/bin", "rand/1/exp", "best/1/exp", "current-to-best/1/bin",
             "current-to-rand/1/bin", "current-to-best/1", "current-to-rand/1", "rand/2/dir"]
 TABLE_NAMES = (["data_quality", "pvalue_check", "claims"] + [f"{t}_{e}" for t, e in

@@ -12,7 +12,7 @@ import yaml
 from motorde.analysis import report
 from reliability_helpers import run_cli, with_sections
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
