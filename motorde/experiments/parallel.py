@@ -2,7 +2,7 @@
 each run seeds itself from its identity (see :mod:`motorde.core.seeding`).
 
 Workers only *compute*; they return the result row and the arrays (as npz bytes), and the
-calling process writes them (see :mod:`motorde.experiments.runner`). So a Dask cluster needs no
+calling process writes them (see :mod:`motorde.experiments.store`). So a Dask cluster needs no
 shared filesystem, and whatever is on disk was written by one process under its own locks.
 """
 from __future__ import annotations

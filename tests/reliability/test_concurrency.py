@@ -54,7 +54,8 @@ def test_claims_skip_a_run_held_by_another_process(tmp_path):
     import threading
     import time
 
-    from motorde.experiments.runner import Claims, expand, prepare
+    from motorde.experiments.runner import expand, prepare
+    from motorde.experiments.store import Claims
 
     raw = small_raw("held", seeds=2, oracle=False)
     cfg = prepare(raw, out=str(tmp_path))
