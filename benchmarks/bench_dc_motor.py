@@ -32,8 +32,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # _common, when run as a script
 from _common import BENCH_JSON, merge_json, probe_in_fresh_interpreters  # noqa: E402
 
+from motorde.core.schema import resolve  # noqa: E402
 from motorde.experiments import dc_motor as dm  # noqa: E402
-from motorde.experiments.schema import resolve  # noqa: E402
 VARIANT = {"name": "current-to-rand/1", "F": 0.5, "K": 0.4}
 BASE_SEED = 2017
 SEED = 0  # a run that does not diverge with the defaults, so it covers all 590 windows
@@ -41,8 +41,8 @@ SEED = 0  # a run that does not diverge with the defaults, so it covers all 590 
 _COMPILE_PROBE = r"""
 import json, time
 t0 = time.perf_counter()
+from motorde.core.schema import resolve
 from motorde.experiments import dc_motor as dm
-from motorde.experiments.schema import resolve
 import motorde.kernels
 t_import = time.perf_counter() - t0
 cfg = resolve(dm.SCHEMA, {"plant": {"t_final": 0.1}})

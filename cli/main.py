@@ -123,9 +123,9 @@ def options(family: str = typer.Argument("dc_motor", help="Family whose keys to 
     """List every config key of a family with its default and meaning."""
     from rich.table import Table
 
+    from motorde.core.schema import describe
     from motorde.experiments.config import common_schema
     from motorde.experiments.families import FAMILY_MODULES, get_family
-    from motorde.experiments.schema import describe
 
     if family not in FAMILY_MODULES:
         fail(f"family: {family!r} is not valid; allowed: {', '.join(FAMILY_MODULES)}")

@@ -43,17 +43,29 @@ def write_table(df: pd.DataFrame, stem: Path, caption: str = "") -> None:
     stem.with_suffix(".tex").write_text("\n".join(tex) + "\n")
 
 
-def _find(results_dir: Path) -> dict[str, tuple[dict, pd.DataFrame, Path]]:
-    """{'ga': ..., 'mde': ...}: (resolved cfg, runs frame, experiment folder) of CVT experiments."""
+def _find(results_dir: Path, warnings: list[str]) -> dict[str, tuple[dict, pd.DataFrame, Path]]:
+    """{'ga': ..., 'mde': ...}: (resolved cfg, runs frame, experiment folder) of CVT experiments.
+
+    An unreadable resolved_config.yaml or runs.csv is named in ``warnings`` and skipped."""
     found: dict = {}
     for cfg_path in sorted(Path(results_dir).glob("*/resolved_config.yaml")):
-        cfg = yaml.safe_load(cfg_path.read_text())
+        try:
+            cfg = yaml.safe_load(cfg_path.read_text())
+        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+            warnings.append(f"{cfg_path.parent.name}: resolved_config.yaml unreadable ({type(exc).__name__}); "
+                            "not used for the CVT tables")
+            continue
         if not isinstance(cfg, dict) or cfg.get("family") != "cvt":
             continue
         runs = cfg_path.parent / "runs.csv"
         if not runs.exists():
             continue
-        df = pd.read_csv(runs)
+        try:
+            df = pd.read_csv(runs)
+        except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+            warnings.append(f"{cfg_path.parent.name}: runs.csv unreadable ({type(exc).__name__}); "
+                            "not used for the CVT tables")
+            continue
         if df.empty or "algorithm" not in df:
             continue
         for alg, key in (("goal_attainment", "ga"), ("mde", "mde")):
@@ -83,17 +95,18 @@ def _mde_fronts(exp_dir: Path, df: pd.DataFrame) -> list[tuple[int, np.ndarray, 
     return sorted(out, key=lambda t: t[0])
 
 
-def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | None = None) -> list[dict]:
+def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | None = None,
+                     warnings: list[str] | None = None) -> list[dict]:
     """Write the CVT tables and figures; return the claims rows (empty if no CVT results).
 
     ``written``, when given, receives the stem of every table (``tables/cvt_*``) and figure
-    (``figures/cvt_*``) written, in order."""
+    (``figures/cvt_*``) written, in order; ``warnings`` receives the unreadable inputs skipped."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    found = _find(Path(results_dir))
+    found = _find(Path(results_dir), [] if warnings is None else warnings)
     if not found:
         return []
     out_dir = Path(out_dir)

@@ -3,7 +3,7 @@
 Output layout (``out``, default ``<results>/report``):
   tables/<name>.{csv,md,tex}   Tables 2-8 beside the paper, data quality, p-value check, claims
   figures/<name>.{png,pdf}     Figs 2-4, box plots, p_bar(t) vs p(t)
-  claims.csv                   C1-C6 (+ CVT claims when that report is available)
+  claims.csv                   C1-C6 (+ the CVT claims when there are CVT results)
   REPORT.md                    everything pulled together
 
 Partial results are expected: missing experiments, variants and seeds are named, diverged (inf)
@@ -11,7 +11,6 @@ and faulty (NaN) runs are counted, and everything that can be computed still is.
 """
 from __future__ import annotations
 
-import importlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +20,7 @@ import pandas as pd
 import yaml
 
 from motorde.analysis import published, statistics
+from motorde.analysis.cvt_report import write_cvt_report
 from motorde.analysis.tables import Table, to_markdown, write_table
 from motorde.core.errors import UserError
 
@@ -420,21 +420,10 @@ class ReportResult:
 def _cvt_claims(results_dir: Path, out_dir: Path, experiments: dict[str, Experiment],
                 warnings: list[str], written: list[Path]) -> list[dict]:
     """The CVT claims rows; the CVT tables and figures written go to ``written`` (stems)."""
-    cvt_present = [e for e in experiments.values() if "cvt" in e.family.lower() or e.name.lower().startswith("cvt")]
-    try:
-        mod = importlib.import_module("motorde.analysis.cvt_report")
-    except ImportError:
-        if cvt_present:
-            warnings.append("CVT results found but motorde.analysis.cvt_report is not available; CVT claims skipped")
+    if not any("cvt" in e.family.lower() or e.name.lower().startswith("cvt") for e in experiments.values()):
         return []
-    if not cvt_present:
-        return []
-    try:
-        rows = mod.write_cvt_report(results_dir, out_dir, written=written)
-        return [dict(r) for r in (rows or [])]
-    except Exception as exc:  # noqa: BLE001 - another module's failure must not sink this report
-        warnings.append(f"CVT report failed ({type(exc).__name__}: {exc}); CVT claims skipped")
-        return []
+    rows = write_cvt_report(results_dir, out_dir, written=written, warnings=warnings)
+    return [dict(r) for r in (rows or [])]
 
 
 def sweep_tables(experiments: dict[str, Experiment]) -> list[Table]:

@@ -21,11 +21,11 @@ import time
 
 import numpy as np
 
-from motorde.analysis.indicators import hypervolume_2d, igd
 from motorde.core.errors import ConfigError
+from motorde.core.indicators import hypervolume_2d, igd
 from motorde.core.problem import VIOLATION_MEASURES, Population, evaluate_population
+from motorde.core.schema import Field, algorithm_entries, resolve
 from motorde.core.seeding import STREAM_OPTIMISER, run_generator
-from motorde.experiments.schema import Field, algorithm_entries, resolve
 from motorde.optimisers import registry
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.de_variants import min_population

@@ -15,8 +15,8 @@ from typing import Any
 import yaml
 
 from motorde.core.errors import ConfigError, UserError
+from motorde.core.schema import REQUIRED, Field, resolve
 from motorde.experiments.families import FAMILY_MODULES, get_family
-from motorde.experiments.schema import REQUIRED, Field, resolve
 
 # Keys that choose *how* runs execute, never *what* they compute: left out of every hash.
 EXECUTION_KEYS = ("jobs", "backend", "scheduler", "out", "seeds", "description")

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from motorde.experiments.schema import Field
+from motorde.core.schema import Field
 from motorde.plants.cvt import CVTParams, simulate
 from motorde.problems.cvt import constraints
 
@@ -123,7 +123,7 @@ def is_calibration_config(raw: dict) -> bool:
 
 def resolve_calibration_config(raw: dict) -> dict:
     """Validate a `motorde calibrate` config; raises ConfigError naming the field."""
-    from motorde.experiments.schema import Field, resolve
+    from motorde.core.schema import Field, resolve
 
     schema = {"experiment": Field(str, "cvt_calibration", "Name."), "description": Field(str, "", "Free text."),
               "out": Field(str, "results", "Results directory."), "calibration": SCHEMA}

@@ -21,8 +21,8 @@ import yaml
 
 from motorde.core.errors import ConfigError
 from motorde.core.problem import Population, evaluate_population
+from motorde.core.schema import Field, algorithm_entries
 from motorde.core.seeding import STREAM_INIT, run_generator
-from motorde.experiments.schema import Field, algorithm_entries
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.de_variants import BOUNDS_HANDLING
 from motorde.optimisers.goal_attainment import goal_attainment, single_objective
@@ -98,8 +98,8 @@ SCHEMA = {
 
 @lru_cache(maxsize=1)
 def published() -> dict:
-    """The paper's Tables I-IV (motorde/analysis/published/cvt_tables.yaml)."""
-    text = resources.files("motorde.analysis.published").joinpath("cvt_tables.yaml").read_text()
+    """The paper's Tables I-IV (motorde/problems/data/cvt_tables.yaml)."""
+    text = resources.files("motorde.problems.data").joinpath("cvt_tables.yaml").read_text()
     return yaml.safe_load(text)
 
 
@@ -264,7 +264,7 @@ def execute(cfg: dict, algorithm: dict, variant: dict, seed: int) -> tuple[dict,
 
 def resolve_config_defaults(cfg: dict) -> dict:
     """A stored resolved config with any CVT section it lacks filled from SCHEMA's defaults."""
-    from motorde.experiments.schema import resolve
+    from motorde.core.schema import resolve
 
     part = {k: cfg[k] for k in SCHEMA if k in cfg}
     return {**cfg, **resolve(SCHEMA, part)}

@@ -18,9 +18,9 @@ import numpy as np
 from motorde.controllers.inverse_dynamics import (ACCELERATION_ESTIMATES, KD, KP, P1P6_SIGNS, W_REF,
                                                   acceleration_estimate, control)
 from motorde.core.errors import ConfigError
+from motorde.core.schema import Field
 from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
 from motorde.experiments.online import OnlineSettings, solve_window
-from motorde.experiments.schema import Field
 from motorde.optimisers.de_variants import BOUNDS_HANDLING, VARIANTS
 from motorde.optimisers.mde import DESettings, mde_optimise
 from motorde.optimisers.selection import SURVIVAL, TIE_RULES

@@ -2,8 +2,8 @@
 from __future__ import annotations
 
 from motorde.core.errors import ConfigError
+from motorde.core.schema import algorithm_entries, resolve
 from motorde.experiments import dc_motor
-from motorde.experiments.schema import algorithm_entries, resolve
 from motorde.optimisers import registry
 from motorde.optimisers.de_variants import min_population
 

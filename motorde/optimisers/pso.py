@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from motorde.core.problem import Population, Problem, evaluate_population
-from motorde.experiments.schema import Field
+from motorde.core.schema import Field
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.nsga2 import crowding_distance
 from motorde.optimisers.pareto import dominates

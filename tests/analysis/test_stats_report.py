@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import types
 from pathlib import Path
 
 import matplotlib.image as mpimg
@@ -128,26 +127,23 @@ def test_runs_csv_without_required_column_is_skipped_with_a_warning(tmp_path):
     assert any("exp2" in w and "mean_abs_error" in w for w in res.warnings)
 
 
-def test_failing_cvt_module_does_not_crash_the_report(tmp_path, monkeypatch):
+def test_a_failing_cvt_report_is_not_hidden(tmp_path, monkeypatch):
+    """A bug in the CVT report is an error of `motorde stats`, not a warning that hides it."""
     r = synthetic_results(tmp_path / "r")
     write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
-    fake = types.ModuleType("motorde.analysis.cvt_report")
 
-    def boom(results_dir, out_dir, written=None):
+    def boom(results_dir, out_dir, written=None, warnings=None):
         raise RuntimeError("broken")
-    fake.write_cvt_report = boom
-    monkeypatch.setitem(sys.modules, "motorde.analysis.cvt_report", fake)
-    res = report.build_report(r, figures=False, n_boot=200)
-    assert any("CVT report failed" in w for w in res.warnings)
+    monkeypatch.setattr(report, "write_cvt_report", boom)
+    with pytest.raises(RuntimeError, match="broken"):
+        report.build_report(r, figures=False, n_boot=200)
 
 
-def test_cvt_claims_are_appended_when_the_module_exists(tmp_path, monkeypatch):
+def test_cvt_claims_are_appended_to_the_claims(tmp_path, monkeypatch):
     r = synthetic_results(tmp_path / "r")
     write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
-    fake = types.ModuleType("motorde.analysis.cvt_report")
-    fake.write_cvt_report = lambda results_dir, out_dir, written=None: [
-        {"claim": "CVT1", "statement": "s", "verdict": "reproduced", "evidence": "e"}]
-    monkeypatch.setitem(sys.modules, "motorde.analysis.cvt_report", fake)
+    monkeypatch.setattr(report, "write_cvt_report", lambda results_dir, out_dir, written=None, warnings=None: [
+        {"claim": "CVT1", "statement": "s", "verdict": "reproduced", "evidence": "e"}])
     res = report.build_report(r, figures=False, n_boot=200)
     assert "CVT1" in pd.read_csv(res.out_dir / "claims.csv")["claim"].tolist()
 

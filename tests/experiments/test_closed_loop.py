@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
+from motorde.core.schema import resolve
 from motorde.experiments import dc_motor
-from motorde.experiments.schema import resolve
 
 
 def cfg(**over):

@@ -16,8 +16,8 @@ import pytest
 
 from motorde.controllers.inverse_dynamics import ACCELERATION_ESTIMATES
 from motorde.core.problem import Population, violation
+from motorde.core.schema import resolve
 from motorde.experiments import dc_motor as dm
-from motorde.experiments.schema import resolve
 from motorde.kernels import dc_kernels as K
 from motorde.kernels.fast_loop import encode_options, fast_closed_loop
 from motorde.optimisers import de_variants as dv

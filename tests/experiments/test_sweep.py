@@ -101,8 +101,8 @@ def test_bad_sweeps_are_config_errors(sweep, path, piece):
 
 def test_unique_leaf_name_is_accepted_and_ambiguous_one_is_not():
     assert resolve_points(small_raw("sw", sweep={"alpha": [0.5]}))[1][0].labels == {"filter.alpha": 0.5}
+    from motorde.core.schema import Field
     from motorde.experiments.config import canonical_sweep_key
-    from motorde.experiments.schema import Field
 
     schema = {"a": {"x": Field(float, 0.0)}, "b": {"x": Field(float, 0.0)}}
     with pytest.raises(ConfigError, match=r"ambiguous.*a\.x, b\.x"):

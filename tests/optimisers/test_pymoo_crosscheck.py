@@ -27,7 +27,7 @@ from pymoo.operators.mutation.pm import PM  # noqa: E402
 from pymoo.optimize import minimize  # noqa: E402
 from pymoo.problems import get_problem  # noqa: E402
 
-from motorde.analysis.indicators import hypervolume_2d, igd  # noqa: E402
+from motorde.core.indicators import hypervolume_2d, igd  # noqa: E402
 from motorde.core.problem import evaluate_population  # noqa: E402
 from motorde.optimisers.nsga2 import NSGA2Settings, nsga2_optimise  # noqa: E402
 from motorde.optimisers.pareto import nondominated_mask  # noqa: E402

@@ -2,7 +2,8 @@
 
 ``dcm_tables.yaml`` holds Tables 2-8 of the DC-motor paper exactly as printed (garbled rows are
 flagged, never corrected; reading note 15). Report code reads values only through this module.
-Other papers' tables (e.g. ``cvt_tables.yaml``) can be read with :func:`load_tables`.
+The CVT paper's tables are design data the experiments read, so they live below them, in
+:mod:`motorde.problems.data`.
 """
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from motorde.analysis.indicators import hypervolume_2d, igd
+from motorde.core.indicators import hypervolume_2d, igd
 
 
 def test_hypervolume_single_point_is_a_rectangle():
