@@ -15,9 +15,9 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from motorde.core.indicators import hypervolume_2d
 from motorde.experiments.cvt_family import DESIGN_COLUMNS, make_problem, published, resolve_config_defaults
 from motorde.optimisers.pareto import dominates, nondominated_mask
-from motorde.problems.cvt import hypervolume_2d
 
 
 def _fmt(v) -> str:

@@ -20,6 +20,7 @@ import numpy as np
 import yaml
 
 from motorde.core.errors import ConfigError
+from motorde.core.indicators import hypervolume_2d
 from motorde.core.problem import Population, evaluate_population
 from motorde.core.schema import Field, algorithm_entries
 from motorde.core.seeding import STREAM_INIT, run_generator
@@ -29,7 +30,7 @@ from motorde.optimisers.goal_attainment import goal_attainment, single_objective
 from motorde.optimisers.mde import DESettings, mde_optimise
 from motorde.optimisers.selection import TIE_RULES
 from motorde.plants.cvt import CVTParams
-from motorde.problems.cvt import CVTProblem, constraints, hypervolume_2d
+from motorde.problems.cvt import CVTProblem, constraints
 
 DESIGN_COLUMNS = ("N", "m", "h", "e_max", "Kp", "KI")
 PROTOCOLS = ("table_II", "single_objective", "warm_start", "random")

@@ -95,21 +95,3 @@ class CVTProblem:
         """dPhi/dp (2, 6) of one design from the sensitivity equations (28)-(29)."""
         G = sensitivities(np.asarray(x, float)[None, :], self.params)[0]
         return G / self.W[:, None] if self.normalised else G
-
-
-def hypervolume_2d(J: np.ndarray, ref: np.ndarray) -> float:
-    """Area dominated by the rows of J (N, 2) (minimisation) and bounded by ``ref`` (2,).
-
-    Rows not strictly better than ref in both objectives contribute nothing.
-    """
-    J = np.asarray(J, float)
-    J = J[np.all(np.isfinite(J), axis=1) & np.all(J < ref, axis=1)]
-    if J.shape[0] == 0:
-        return 0.0
-    J = J[np.argsort(J[:, 0], kind="stable")]
-    hv, best2 = 0.0, float(ref[1])
-    for k in range(J.shape[0]):  # sweep in Phi1: each new Phi2 minimum adds a horizontal strip
-        if J[k, 1] < best2:
-            hv += (ref[0] - J[k, 0]) * (best2 - J[k, 1])
-            best2 = J[k, 1]
-    return float(hv)

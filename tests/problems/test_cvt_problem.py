@@ -1,9 +1,9 @@
-"""CVT problem: constraints on hand-checked designs, sensitivity gradients, hypervolume."""
+"""CVT problem: constraints on hand-checked designs, sensitivity gradients."""
 import numpy as np
 import pytest
 
 from motorde.plants.cvt import CVTParams, sensitivities, simulate
-from motorde.problems.cvt import constraint_jacobian, constraints, hypervolume_2d
+from motorde.problems.cvt import constraint_jacobian, constraints
 
 P = CVTParams(dt=2e-3, rho=1000.0, r_c=0.2005, r_s=0.05, J_eq=1e-8, mu=0.3, phi2_half=True)
 # N=20, m=0.002, h=0.02, e_max=0.06, Kp=5, KI=0.1 -> mN = 0.04; values below by hand from eq. (23)
@@ -48,8 +48,3 @@ def test_sensitivities_match_finite_differences_without_events():
         e = np.zeros(6); e[j] = h
         fd[:, j] = (simulate((x + e)[None], P)[0] - simulate((x - e)[None], P)[0]) / (2 * h)
     assert np.allclose(S, fd, rtol=1e-4)
-
-
-def test_hypervolume_of_two_points_by_hand():
-    # points (1, 3), (2, 1), ref (4, 4): 3*1 + 2*2 = 7
-    assert hypervolume_2d(np.array([[1.0, 3.0], [2.0, 1.0]]), np.array([4.0, 4.0])) == pytest.approx(7.0)
