@@ -13,6 +13,7 @@ import yaml
 
 from motorde.analysis import figures, report
 from motorde.analysis.published import PERFORMANCE_TABLES, WILCOXON_TABLES
+from motorde.analysis.results import load_results
 
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ["rand/1/bin", "best/1/bin", "rand/1/exp", "best/1/exp", "current-to-best/1/bin",
@@ -175,7 +176,7 @@ def real(tmp_path_factory):
         run_experiment(cfg, out=str(results), seeds=2, variants=["current-to-rand/1", "rand/2/dir"], jobs=1,
                        backend="sequential")
     res = report.build_report(results, root / "report", n_boot=300)
-    return res, report.load_results(results)
+    return res, load_results(results)
 
 
 @pytest.mark.parametrize("name", TABLE_NAMES)
