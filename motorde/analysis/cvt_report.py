@@ -15,32 +15,10 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from motorde.analysis.tables import Table, write_table
 from motorde.core.indicators import hypervolume_2d
 from motorde.experiments.cvt_family import DESIGN_COLUMNS, make_problem, published, resolve_config_defaults
 from motorde.optimisers.pareto import dominates, nondominated_mask
-
-
-def _fmt(v) -> str:
-    if isinstance(v, (float, np.floating)):
-        return "" if np.isnan(v) else f"{v:.6g}"
-    return str(v)
-
-
-def write_table(df: pd.DataFrame, stem: Path, caption: str = "") -> None:
-    """df as stem.csv, stem.md (pipe table) and stem.tex (tabular), no extra dependencies."""
-    stem.parent.mkdir(parents=True, exist_ok=True)
-    df.to_csv(stem.with_suffix(".csv"), index=False)
-    cols = [str(c) for c in df.columns]
-    lines = ([f"<!-- {caption} -->"] if caption else []) + ["| " + " | ".join(cols) + " |",
-                                                            "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
-    stem.with_suffix(".md").write_text("\n".join(lines) + "\n")
-    esc = lambda s: str(s).replace("_", r"\_").replace("%", r"\%").replace("&", r"\&")  # noqa: E731
-    tex = [r"\begin{table}[ht]\centering", r"\begin{tabular}{" + "l" * len(cols) + "}", r"\hline",
-           " & ".join(esc(c) for c in cols) + r" \\", r"\hline"]
-    tex += [" & ".join(esc(_fmt(v)) for v in row) + r" \\" for row in df.itertuples(index=False)]
-    tex += [r"\hline", r"\end{tabular}", rf"\caption{{{esc(caption)}}}", r"\end{table}"]
-    stem.with_suffix(".tex").write_text("\n".join(tex) + "\n")
 
 
 def _find(results_dir: Path, warnings: list[str]) -> dict[str, tuple[dict, pd.DataFrame, Path]]:
@@ -114,7 +92,8 @@ def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | Non
     written = [] if written is None else written
 
     def table(df: pd.DataFrame, name: str, caption: str = "") -> None:
-        write_table(df, tables / name, caption)
+        # 6 digits: Table IV's designs and objectives differ from row to row in the 4th digit
+        write_table(Table(name, caption, df, digits=6), tables)
         written.append(tables / name)
 
     def save(fig, name: str) -> None:

@@ -1,4 +1,5 @@
-"""Writers for report tables: the same table as .csv (full precision), .md and .tex (formatted)."""
+"""The one writer of report tables (DC-motor and CVT): the same table as .csv (full precision),
+.md and .tex (formatted to ``Table.digits`` significant digits)."""
 from __future__ import annotations
 
 import math
@@ -17,6 +18,7 @@ class Table:
     title: str
     frame: pd.DataFrame
     notes: list[str] = field(default_factory=list)
+    digits: int = 4           # significant digits of the md/tex cells (the csv keeps full precision)
 
 
 def fmt(value, digits: int = 4) -> str:
@@ -41,8 +43,8 @@ def fmt(value, digits: int = 4) -> str:
     return str(value)
 
 
-def _cells(frame: pd.DataFrame) -> list[list[str]]:
-    return [[fmt(v) for v in row] for row in frame.astype(object).itertuples(index=False, name=None)]
+def _cells(frame: pd.DataFrame, digits: int = 4) -> list[list[str]]:
+    return [[fmt(v, digits) for v in row] for row in frame.astype(object).itertuples(index=False, name=None)]
 
 
 def to_markdown(table: Table, heading: bool = True) -> str:
@@ -51,7 +53,7 @@ def to_markdown(table: Table, heading: bool = True) -> str:
     lines = [f"**{table.title}**", ""] if heading else []
     lines.append("| " + " | ".join(esc(c) for c in cols) + " |")
     lines.append("|" + "|".join("---" for _ in cols) + "|")
-    for row in _cells(table.frame):
+    for row in _cells(table.frame, table.digits):
         lines.append("| " + " | ".join(esc(c) for c in row) + " |")
     if table.frame.empty:
         lines.append("| " + " | ".join("" for _ in cols) + " |")
@@ -75,7 +77,7 @@ def to_latex(table: Table) -> str:
     lines = [r"\begin{table}[htbp]", r"\centering", f"\\caption{{{tex_escape(table.title)}}}",
              f"\\label{{tab:{tex_escape(table.name)}}}", r"\small", f"\\begin{{tabular}}{{{spec}}}",
              r"\hline", " & ".join(tex_escape(c) for c in cols) + r" \\", r"\hline"]
-    for row in _cells(table.frame):
+    for row in _cells(table.frame, table.digits):
         lines.append(" & ".join(tex_escape(c) for c in row) + r" \\")
     lines += [r"\hline", r"\end{tabular}"]
     for note in table.notes:
