@@ -49,23 +49,23 @@ SCHEMA = {
     "plant": {
         "dt": _pos("Integrator step h (s); exponential integrator, checked against Radau "
                    "(docs/reproduction-cvt.md).", 2.0e-3, high=0.01),
-        "t_final": _pos("Horizon of Phi1, Phi2 (s), eq. (15).", 10.0),
+        "t_final": _pos("Horizon of Phi1, Phi2 (s), CVT eq. (15).", 10.0),
         "x_ref": Field(float, 3.2, "Speed reference x_ref (rad/s), Sec. 3.1."),
         "x0": _vec(4, "Initial state [x1, x2, x3, x4], Sec. 3.1.", [7.5, 0.0, 0.0, 0.0]),
     },
     "model": {
         "rho": Field(float, 1000.0, "Material density rho (kg/m^3), calibrated (reading note 1).",
                      low=100.0, high=20000.0),
-        "r_c": Field(float, 0.2005, "Rotor radius r_c (m), calibrated; enters J2 (eq. 19) and g8.",
+        "r_c": Field(float, 0.2005, "Rotor radius r_c (m), calibrated; enters J2 (CVT eq. 19) and g8.",
                      low=0.0, low_open=True, high=2.0),
-        "r_s": Field(float, 0.05, "Bearing radius r_s (m), calibrated; enters J2 (eq. 19).",
+        "r_s": Field(float, 0.05, "Bearing radius r_s (m), calibrated; enters J2 (CVT eq. 19).",
                      low=0.0, high=1.0),
         "J_eq": Field(float, 1.0e-8, "Combined J_eq = J_c2 + M r_p^2 + n^2 J_c1 (kg m^2); "
                       "not identifiable from Phi (docs).", low=0.0, high=1.0),
-        "mu": Field(float, 0.3, "Sliding friction mu of eq. (8); eta(t) enters as in eq. (5) "
-                    "(mu = 0: eq. 16 literally).", low=0.0, high=1.0),
-        "phi2_half": Field(bool, True, "Phi2 = 1/2 int u^2 (eq. 11) instead of int u^2 (eq. 15)."),
-        "r_dynamics": Field(str, "design", "r in A and eq. (16): design (m N / 2) or fixed (0.0254 m).",
+        "mu": Field(float, 0.3, "Sliding friction mu of CVT eq. (8); eta(t) enters as in CVT eq. (5) "
+                    "(mu = 0: CVT eq. 16 literally).", low=0.0, high=1.0),
+        "phi2_half": Field(bool, True, "Phi2 = 1/2 int u^2 (CVT eq. 11) instead of int u^2 (CVT eq. 15)."),
+        "r_dynamics": Field(str, "design", "r in A and CVT eq. (16): design (m N / 2) or fixed (0.0254 m).",
                             choices=("design", "fixed")),
     },
     "bounds": {
@@ -74,12 +74,12 @@ SCHEMA = {
         "upper": _vec(6, "Box upper bound of [N, m, h, e_max, Kp, KI].",
                       [40.0, 0.0025, 0.03, 0.1, 10.0, 1.0]),
     },
-    "W": _vec(2, "Normalisation W of eq. (15) used by goal attainment.", [0.4397, 563.3585], low=0.0),
+    "W": _vec(2, "Normalisation W of CVT eq. (15) used by goal attainment.", [0.4397, 563.3585], low=0.0),
     "goal_attainment": {
         "maxiter": Field(int, 100, "SLSQP iteration limit (reaching it = diverged).", low=1, high=10000),
         "ftol": _pos("SLSQP ftol.", 1e-8),
         "tol_feas": _pos("Feasibility tolerance of 'converged' (scaled g and goal constraints).", 1e-6),
-        "goals": _vec(2, "Goals Phi^d (normalised), eq. (25).", [1.0, 1.0]),
+        "goals": _vec(2, "Goals Phi^d (normalised), CVT eq. (25).", [1.0, 1.0]),
     },
     "optimiser": {
         "NP": Field(int, 200, "Population size, Sec. 4.3.", low=4, high=100000),

@@ -1,4 +1,4 @@
-"""Decision making: the L_p compromise of eq. (27) and the lowest-J1 choice of Exp 3."""
+"""Decision making: the L_p compromise of DC eq. (27) and the lowest-J1 choice of Exp 3."""
 from __future__ import annotations
 
 import numpy as np
@@ -8,7 +8,7 @@ from motorde.core.problem import Population
 
 def lp_distance(J: np.ndarray, weights: np.ndarray, eta: float, J_star: np.ndarray | None = None,
                 J_max: np.ndarray | None = None) -> np.ndarray:
-    """Eq. (27): L_p = [sum_i w_i^eta |(J_i - J_i*) / (J_iMax - J_i*)|^eta]^(1/eta). Shape (N,).
+    """DC eq. (27): L_p = [sum_i w_i^eta |(J_i - J_i*) / (J_iMax - J_i*)|^eta]^(1/eta). Shape (N,).
 
     J: (N, M). J_star defaults to 0 (the paper's utopia), J_max to the column maxima of J
     (the nadir of the set the choice is made from, reading note 7). An objective whose
@@ -37,7 +37,7 @@ def constrained_order(pop: Population, key: np.ndarray) -> np.ndarray:
 def ranking_key(pop: Population, mode: str, weights: np.ndarray, eta: float) -> np.ndarray:
     """Scalar quality (N,) of feasible members used for "best" and rand/2/dir (reading note 10).
 
-    lp: L_p of eq. (27) normalised over the feasible members; j1: the modelled error J1.
+    lp: L_p of DC eq. (27) normalised over the feasible members; j1: the modelled error J1.
     """
     if mode == "j1":
         return pop.J[:, 0].copy()

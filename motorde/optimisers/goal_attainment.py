@@ -1,11 +1,11 @@
-"""Goal attainment, eqs. (24)-(25), solved by SQP with BFGS updates (scipy SLSQP).
+"""Goal attainment, CVT eqs. (24)-(25), solved by SQP with BFGS updates (scipy SLSQP).
 
     min_{p, lambda} lambda  s.t.  g(p) <= 0,  Phi_i(p)/W_i - w_i lambda - Phi_i^d <= 0.
 
 Variables are scaled to the box, v = (p - lower)/(upper - lower), because p mixes teeth
 (~30) and metres (~0.002) and SLSQP's line search and BFGS update are not scale-invariant.
 Constraint rows are divided by CONSTRAINT_SCALE for the same reason. Gradients of Phi come
-from the sensitivity equations (28)-(29) (:meth:`CVTProblem.gradient`); those of g are
+from the sensitivity equations, CVT eqs. (28)-(29) (:meth:`CVTProblem.gradient`); those of g are
 analytic.
 
 Outcome (docs/reproduction-cvt.md, "converged / diverged", fixed before any run):
@@ -72,7 +72,7 @@ def _finite_or(x: np.ndarray, big: float = 1e6) -> np.ndarray:
 
 def _solve(problem: CVTProblem, p0: np.ndarray, objective: str, weights: np.ndarray | None,
            goals: np.ndarray, maxiter: int, ftol: float, tol_feas: float) -> GAResult:
-    """objective: "goal" (eqs. 24-25) or "phi1"/"phi2" (single-objective optima giving W)."""
+    """objective: "goal" (CVT eqs. 24-25) or "phi1"/"phi2" (single-objective optima giving W)."""
     lo, hi = problem.lower, problem.upper
     span = hi - lo
     cache = _Cache(problem)
@@ -131,7 +131,7 @@ def _solve(problem: CVTProblem, p0: np.ndarray, objective: str, weights: np.ndar
 def goal_attainment(problem: CVTProblem, p0: np.ndarray, weights: np.ndarray,
                     goals: np.ndarray = np.ones(2), maxiter: int = 100, ftol: float = 1e-8,
                     tol_feas: float = 1e-6) -> GAResult:
-    """Eqs. (24)-(25) from start p0 (6,) with scattering vector ``weights`` (2,).
+    """CVT eqs. (24)-(25) from start p0 (6,) with scattering vector ``weights`` (2,).
 
     ``problem`` must be ``normalised`` (goals Phi^d = [1, 1] live in W-normalised space).
     """

@@ -1,10 +1,10 @@
-"""Pinion-rack CVT with PI offset control: eqs. (16)-(22) of Portilla-Flores et al. (2007).
+"""Pinion-rack CVT with PI offset control: CVT eqs. (16)-(22) of Portilla-Flores et al. (2007).
 
 State (paper's x, plus the PI integral and the two objective integrands):
   x1 = theta_dot (rotor speed, rad/s), x2 = i (motor current, A), x3 = e (offset, m),
   x4 = e_dot (m/s), z = int_0^t (x_ref - x1) dt, I1 = int L1 dt, I2 = int u^2 dt.
 
-Design p = [N, m, h, e_max, Kp, KI] = [p1..p6] (eq. 14), r = p1 p2 / 2 (eq. 13).
+Design p = [N, m, h, e_max, Kp, KI] = [p1..p6] (CVT eq. 14), r = p1 p2 / 2 (CVT eq. 13).
 
 Numerical scheme (docs/reproduction-cvt.md, "integrator"): the offset drive (x2, x4, x3) is
 *linear with constant coefficients* (none of R, L, n Kb/d, M + J_eq/d^2 depends on p) and
@@ -15,7 +15,7 @@ use Heun's predictor-corrector.  The whole step is second order and unconditiona
 in the stiff mode, so h = 1 ms is enough for 0.1 % on Phi1 and Phi2 (tests/test_cvt_plant.py).
 
 The kernel is written type-generically so that numba compiles a complex128 version too:
-running it with p + i eps e_j gives the forward sensitivities of eqs. (28)-(29)
+running it with p + i eps e_j gives the forward sensitivities of CVT eqs. (28)-(29)
 (complex-step: f_x s + f_p evaluated exactly); theta_R's wrap uses the real part only, which
 is precisely the "plain" sensitivity equation that ignores the jump terms (reading note 5).
 """
@@ -63,10 +63,10 @@ class CVTParams:
     r_c: float = 0.25
     r_s: float = 0.02
     J_eq: float = 1.0e-5
-    mu: float = 0.0            # eq. (8) friction; 0 gives eta = 1, i.e. eq. (16) literally
-    phi2_half: bool = False    # True: Phi2 = 1/2 int u^2 (eq. 11); False: int u^2 (eq. 15)
-    # reading note 3: "design" uses r = p1 p2 / 2 in A and eq. (16) as printed; "fixed" uses
-    # the listed r = 0.0254 m there (Phi1's integrand keeps p1 p2 as eq. 15 prints it)
+    mu: float = 0.0            # CVT eq. (8) friction; 0 gives eta = 1, i.e. CVT eq. (16) literally
+    phi2_half: bool = False    # True: Phi2 = 1/2 int u^2 (CVT eq. 11); False: int u^2 (CVT eq. 15)
+    # reading note 3: "design" uses r = p1 p2 / 2 in A and CVT eq. (16) as printed; "fixed" uses
+    # the listed r = 0.0254 m there (Phi1's integrand keeps p1 p2 as CVT eq. 15 prints it)
     r_dynamics: str = "design"
     r_fixed: float = 0.0254
     # --- numerics ---
@@ -74,7 +74,7 @@ class CVTParams:
 
     @property
     def d(self) -> float:
-        """Lead-screw function d = r_p tan(lambda_s), eq. (21)."""
+        """Lead-screw function d = r_p tan(lambda_s), CVT eq. (21)."""
         return self.r_p * math.tan(math.radians(self.lambda_s_deg))
 
     def with_(self, **kw) -> "CVTParams":
@@ -121,7 +121,7 @@ def propagators(P: CVTParams, h: float) -> tuple[np.ndarray, np.ndarray, np.ndar
 
 @njit(cache=True)
 def _theta_R(x1, t):
-    """Eq. (22): theta_R = 1/2 arctan(tan(2 x1 t - pi/2)), wrapped with the real part only."""
+    """CVT eq. (22): theta_R = 1/2 arctan(tan(2 x1 t - pi/2)), wrapped with the real part only."""
     a = 2.0 * x1 * t - 0.5 * np.pi
     k = np.floor(a.real / np.pi + 0.5)
     return 0.5 * (a - np.pi * k)
@@ -129,11 +129,11 @@ def _theta_R(x1, t):
 
 @njit(cache=True)
 def _f1(x1, x3, x4, t, p1, p2, J1, J2, c):
-    """Rotor acceleration, eq. (16) (eta from eq. 8 as in eq. 5; eta = 1 when mu = 0)."""
+    """Rotor acceleration, CVT eq. (16) (eta from CVT eq. 8 as in CVT eq. 5; eta = 1 when mu = 0)."""
     b1, b2, Tm, TL, mu = c[0], c[1], c[2], c[3], c[8]
     th = _theta_R(x1, t)
     cs, sn = np.cos(th), np.sin(th)
-    r2 = p1 * p2  # 2 r (eq. 13)
+    r2 = p1 * p2  # 2 r (CVT eq. 13)
     if c[10] > 0.0:  # reading note 3: r = 0.0254 m of Sec. 3.1 in the dynamics instead of m N / 2
         r2 = 2.0 * c[10] + 0.0 * p1
     A = 1.0 + 2.0 * x3 / r2 * cs
@@ -145,7 +145,7 @@ def _f1(x1, x3, x4, t, p1, p2, J1, J2, c):
 
 @njit(cache=True)
 def _L1(x1, x3, t, p1, p2):
-    """Phi1 integrand, eq. (15): (1/p1)(p1 p2 + x3 cos)/(p1 p2 / 2 + x3 cos)."""
+    """Phi1 integrand, CVT eq. (15): (1/p1)(p1 p2 + x3 cos)/(p1 p2 / 2 + x3 cos)."""
     cs = np.cos(_theta_R(x1, t))
     r2 = p1 * p2
     return (r2 + x3 * cs) / (0.5 * r2 + x3 * cs) / p1
@@ -153,7 +153,7 @@ def _L1(x1, x3, t, p1, p2):
 
 @njit(cache=True)
 def inertias(p, rho, r_c, r_s):
-    """J1 (eq. 18) and J2 (eq. 19) of one design p (6,)."""
+    """J1 (CVT eq. 18) and J2 (CVT eq. 19) of one design p (6,)."""
     p1, p2, p3, p4 = p[0], p[1], p[2], p[3]
     J1 = rho * np.pi * p2**4 * (p1 + 2.0) ** 2 * p1 * p1 * p3 / 32.0
     J2 = rho * p3 / 4.0 * (3.0 * np.pi * r_c**4 - 32.0 / 3.0 * (p4 + p1 * p2) ** 4 - np.pi * r_s**4)
@@ -249,10 +249,10 @@ def simulate(X: np.ndarray, P: CVTParams) -> np.ndarray:
 
 
 def sensitivities(X: np.ndarray, P: CVTParams, eps: float = 1e-30) -> np.ndarray:
-    """dPhi/dp (N, 2, 6) from the forward sensitivity equations (28)-(29), by complex step.
+    """dPhi/dp (N, 2, 6) from the forward sensitivity equations, CVT eqs. (28)-(29), by complex step.
 
     Each column j integrates x and dx/dp_j together (the complex part of the state is
-    eps dx/dp_j); jump terms of theta_R are ignored, as in the plain equations (29).
+    eps dx/dp_j); jump terms of theta_R are ignored, as in the plain CVT eq. (29).
     """
     X = np.atleast_2d(np.asarray(X, float))
     N = X.shape[0]
@@ -267,7 +267,7 @@ def sensitivities(X: np.ndarray, P: CVTParams, eps: float = 1e-30) -> np.ndarray
 # Reference right-hand side (plain numpy, one design) for solve_ivp cross-checks.
 
 def rhs(t: float, x: np.ndarray, p: np.ndarray, P: CVTParams) -> np.ndarray:
-    """dx/dt of x = [x1, x2, x3, x4, z, I1, I2] (7,) for one design p (6,), eqs. (16)-(22)."""
+    """dx/dt of x = [x1, x2, x3, x4, z, I1, I2] (7,) for one design p (6,), CVT eqs. (16)-(22)."""
     x1, x2, x3, x4, z = x[:5]
     p1, p2, p5, p6 = p[0], p[1], p[4], p[5]
     J1, J2 = inertias(np.asarray(p, float), P.rho, P.r_c, P.r_s)

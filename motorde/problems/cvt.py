@@ -1,8 +1,8 @@
-"""The CVT concurrent-design problem, eqs. (15)-(23), on the Problem protocol.
+"""The CVT concurrent-design problem, CVT eqs. (15)-(23), on the Problem protocol.
 
-Decision vector p = [N, m, h, e_max, Kp, KI] (eq. 14), shape (6,). Objectives are the
+Decision vector p = [N, m, h, e_max, Kp, KI] (CVT eq. 14), shape (6,). Objectives are the
 un-normalised [Phi1, Phi2] (what Tables I and IV print); ``normalised`` divides by W
-(eq. 15) for goal attainment. Constraints g1..g9 of eq. (23), ``g <= 0`` satisfied; the
+(CVT eq. 15) for goal attainment. Constraints g1..g9 of CVT eq. (23), ``g <= 0`` satisfied; the
 rotor-radius constraint g8 uses the calibrated r_c. A design whose simulation is not finite
 (J2 <= 0, blow-up) gets NaN objectives: infeasible under every violation measure.
 """
@@ -23,7 +23,7 @@ W_PAPER = np.array([0.4397, 563.3585])
 
 
 def constraints(X: np.ndarray, r_c: float) -> np.ndarray:
-    """g1..g9 of eq. (23) for designs X (N, 6): (N, 9), ``g <= 0`` satisfied."""
+    """g1..g9 of CVT eq. (23) for designs X (N, 6): (N, 9), ``g <= 0`` satisfied."""
     X = np.atleast_2d(X)
     p1, p2, p3, p4 = X[:, 0], X[:, 1], X[:, 2], X[:, 3]
     mN = p1 * p2
@@ -41,7 +41,7 @@ def constraints(X: np.ndarray, r_c: float) -> np.ndarray:
 
 
 def constraint_jacobian(x: np.ndarray) -> np.ndarray:
-    """dg/dp (9, 6) of one design x (6,), by hand from eq. (23)."""
+    """dg/dp (9, 6) of one design x (6,), by hand from CVT eq. (23)."""
     p1, p2, p3, p4 = x[:4]
     J = np.zeros((N_CON, 6))
     J[0, :2] = [-p2, -(p1 - 2.5)]
@@ -92,6 +92,6 @@ class CVTProblem:
         return Evaluation(self.objectives(X), constraints(X, self.params.r_c))
 
     def gradient(self, x: np.ndarray) -> np.ndarray:
-        """dPhi/dp (2, 6) of one design from the sensitivity equations (28)-(29)."""
+        """dPhi/dp (2, 6) of one design from the sensitivity equations, CVT eqs. (28)-(29)."""
         G = sensitivities(np.asarray(x, float)[None, :], self.params)[0]
         return G / self.W[:, None] if self.normalised else G
