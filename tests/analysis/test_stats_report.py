@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import types
 from pathlib import Path
 
 import matplotlib.image as mpimg
@@ -14,6 +13,7 @@ import yaml
 
 from motorde.analysis import figures, report
 from motorde.analysis.published import PERFORMANCE_TABLES, WILCOXON_TABLES
+from motorde.analysis.results import load_results
 
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ["rand/1/bin", "best/1/bin", "rand/1/exp", "best/1/exp", "current-to-best/1/bin",
@@ -128,26 +128,23 @@ def test_runs_csv_without_required_column_is_skipped_with_a_warning(tmp_path):
     assert any("exp2" in w and "mean_abs_error" in w for w in res.warnings)
 
 
-def test_failing_cvt_module_does_not_crash_the_report(tmp_path, monkeypatch):
+def test_a_failing_cvt_report_is_not_hidden(tmp_path, monkeypatch):
+    """A bug in the CVT report is an error of `motorde stats`, not a warning that hides it."""
     r = synthetic_results(tmp_path / "r")
     write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
-    fake = types.ModuleType("motorde.analysis.cvt_report")
 
-    def boom(results_dir, out_dir, written=None):
+    def boom(results_dir, out_dir, written=None, warnings=None):
         raise RuntimeError("broken")
-    fake.write_cvt_report = boom
-    monkeypatch.setitem(sys.modules, "motorde.analysis.cvt_report", fake)
-    res = report.build_report(r, figures=False, n_boot=200)
-    assert any("CVT report failed" in w for w in res.warnings)
+    monkeypatch.setattr(report, "write_cvt_report", boom)
+    with pytest.raises(RuntimeError, match="broken"):
+        report.build_report(r, figures=False, n_boot=200)
 
 
-def test_cvt_claims_are_appended_when_the_module_exists(tmp_path, monkeypatch):
+def test_cvt_claims_are_appended_to_the_claims(tmp_path, monkeypatch):
     r = synthetic_results(tmp_path / "r")
     write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
-    fake = types.ModuleType("motorde.analysis.cvt_report")
-    fake.write_cvt_report = lambda results_dir, out_dir, written=None: [
-        {"claim": "CVT1", "statement": "s", "verdict": "reproduced", "evidence": "e"}]
-    monkeypatch.setitem(sys.modules, "motorde.analysis.cvt_report", fake)
+    monkeypatch.setattr(report, "write_cvt_report", lambda results_dir, out_dir, written=None, warnings=None: [
+        {"claim": "CVT1", "statement": "s", "verdict": "reproduced", "evidence": "e"}])
     res = report.build_report(r, figures=False, n_boot=200)
     assert "CVT1" in pd.read_csv(res.out_dir / "claims.csv")["claim"].tolist()
 
@@ -179,7 +176,7 @@ def real(tmp_path_factory):
         run_experiment(cfg, out=str(results), seeds=2, variants=["current-to-rand/1", "rand/2/dir"], jobs=1,
                        backend="sequential")
     res = report.build_report(results, root / "report", n_boot=300)
-    return res, report.load_results(results)
+    return res, load_results(results)
 
 
 @pytest.mark.parametrize("name", TABLE_NAMES)
