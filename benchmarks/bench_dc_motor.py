@@ -43,7 +43,7 @@ import json, time
 t0 = time.perf_counter()
 from motorde.experiments import dc_motor as dm
 from motorde.experiments.schema import resolve
-import motorde.kernels
+import motorde.experiments.dc_motor_fast  # loads numba and the kernels
 t_import = time.perf_counter() - t0
 cfg = resolve(dm.SCHEMA, {"plant": {"t_final": 0.1}})
 v = {"name": "current-to-rand/1", "F": 0.5, "K": 0.4}

@@ -11,23 +11,26 @@ afterwards a window problem is solved and u_{k+1} is computed (lines 7-30).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
 from motorde.controllers.inverse_dynamics import (ACCELERATION_ESTIMATES, KD, KP, P1P6_SIGNS, W_REF,
                                                   acceleration_estimate, control)
+from motorde.controllers.parameter_filter import FILTER_INITS, FILTER_KINDS, eq28_filter, filter_state
 from motorde.core.errors import ConfigError
+from motorde.core.problem import VIOLATION_MEASURES
 from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
+from motorde.experiments.dc_options import CONSTRAINT_U, CONSTRAINT_U_OVER, DECISION_SETS, SEED_PREVIOUS, TIMINGS
+from motorde.experiments.dc_result import ClosedLoopResult, summarise_run
 from motorde.experiments.online import OnlineSettings, solve_window
 from motorde.experiments.schema import Field
-from motorde.optimisers.de_variants import BOUNDS_HANDLING, VARIANTS
+from motorde.optimisers.de_variants import BOUNDS_HANDLING, CTR_BIN_BASES, VARIANTS
+from motorde.optimisers.decision import DECISION_RULES, RANKINGS
 from motorde.optimisers.mde import DESettings, mde_optimise
 from motorde.optimisers.selection import SURVIVAL, TIE_RULES
 from motorde.plants.dc_motor import euler_step, true_parameters
-from motorde.problems.dc_window import QUADRATURES, ControlContext, DCWindowProblem, WindowData
+from motorde.problems.dc_window import ENGINES, QUADRATURES, ControlContext, DCWindowProblem, WindowData
 
-FILTERS = ("ema", "two_tap", "none")
 ONLINE_ALGORITHMS = ("mde", "oracle")  # extended by registry (nsga2, pso)
 
 
@@ -75,7 +78,7 @@ SCHEMA = {
     "plant": {
         "dt": _positive("Sampling and Euler step Delta t (s), Sec. IV.", 0.005),
         "t_final": _positive("Simulated time t_f (s), Sec. IV.", 3.0),
-        "x0": _vec(3, "Initial state x(0) = [q, dq, i], eq. (20).", [0.0, 0.0, 0.0]),
+        "x0": _vec(3, "Initial state x(0) = [q, dq, i], DC eq. 20.", [0.0, 0.0, 0.0]),
         "u_initial": Field(float, 20.0, "Input applied while t < dw (V), Algorithm 1 line 5."),
         "drift": Field(float, 0.1, "Relative amplitude of the sinusoidal drifts of Table 1.", low=0.0, high=0.9),
         "load": Field(float, 0.05, "Load torque tau_L on the load window (N m), Table 1."),
@@ -86,15 +89,15 @@ SCHEMA = {
                            "the paper; 0 = off).", item=Field(float, 0.0, low=0.0), length=3),
     },
     "controller": {
-        "kp": Field(float, KP, "Proportional gain k_p, eq. (2)."),
-        "kd": Field(float, KD, "Derivative gain k_d, eq. (2)."),
+        "kp": Field(float, KP, "Proportional gain k_p, DC eq. 2."),
+        "kd": Field(float, KD, "Derivative gain k_d, DC eq. 2."),
         "w_ref": Field(float, W_REF, "Velocity reference w_r (rad/s)."),
-        "p1p6_sign": Field(str, "derived", "Sign of the pb1*pb6 term of eq. (2) (reading note 2): derived "
-                           "from eq. (1) (-) or as printed (+).", choices=tuple(P1P6_SIGNS)),
+        "p1p6_sign": Field(str, "derived", "Sign of the pb1*pb6 term of DC eq. 2 (reading note 2): derived "
+                           "from DC eq. 1 (-) or as printed (+).", choices=tuple(P1P6_SIGNS)),
         "acceleration": Field(str, "model", "Estimate of dx2/dt in de (reading note 2).",
                               choices=ACCELERATION_ESTIMATES),
         "timing": Field(str, "current", "Which measurement u(t+dt) is computed from (reading note 0).",
-                        choices=("current", "delayed")),
+                        choices=TIMINGS),
         "u_min": Field(float, 0.0, "Lower bound u_MIN of g2 (V), reading note 3."),
         "u_max": Field(float, 36.0, "Upper bound u_MAX of g1 (V), reading note 3."),
     },
@@ -103,10 +106,10 @@ SCHEMA = {
         "quadrature": Field(str, "rectangle", "Discretisation of the J1/J2 integrals (reading note 9).",
                             choices=QUADRATURES),
         "constraint_u_over": Field(str, "next", "Where g1/g2 are checked: the next control only, or also "
-                                   "at every sample t_n of the window, as eqs. (15)-(16) write "
-                                   "'|t_n in Omega' (reading note 3).", choices=("next", "window")),
+                                   "at every sample t_n of the window, as DC eqs. 15-16 write "
+                                   "'|t_n in Omega' (reading note 3).", choices=CONSTRAINT_U_OVER),
         "constraint_u": Field(str, "applied", "Which u enters g1/g2: the one applied after the filter of "
-                              "eq. (28) or the raw candidate's (reading note 3).", choices=("applied", "raw")),
+                              "DC eq. 28 or the raw candidate's (reading note 3).", choices=CONSTRAINT_U),
     },
     "bounds": {
         "p_min": _vec(6, "Lower design bounds p_MIN, Sec. IV.", [0.0, 0.0, 0.0, 0.0, 0.0, -150.0]),
@@ -118,23 +121,23 @@ SCHEMA = {
         "G_max": Field(int, 50, "Generations per window G_Max, Sec. IV.", low=1, high=100000),
         "CR": Field(float, 0.8, "Crossover rate CR, Sec. IV.", low=0.0, high=1.0),
         "ranking": Field(str, "lp", "Definition of 'best' and of rand/2/dir's order (reading note 10).",
-                         choices=("lp", "j1")),
+                         choices=RANKINGS),
         "tie_rule": Field(str, "coin", "Feasible non-dominated pair in Algorithm 2.", choices=TIE_RULES),
         "survival": Field(str, "pareto", "Survival criterion between feasible parent and child (reading "
                           "note 12: the Table 4 caption's 'j1').", choices=SURVIVAL),
         "bounds_handling": Field(str, "constraint", "How trial vectors outside the box are treated (note 5).",
                                  choices=BOUNDS_HANDLING),
         "violation_measure": Field(str, "magnitude", "Algorithm 2 line 14: number of violated constraints "
-                                   "or normalised magnitude (note 4).", choices=("count", "magnitude")),
+                                   "or normalised magnitude (note 4).", choices=VIOLATION_MEASURES),
         "current_to_rand_bin_base": Field(str, "r3", "Attraction vector of current-to-rand/1/bin: x_r3, or "
-                                          "x_best as typeset in eq. (26) (note 10).", choices=("r3", "best")),
+                                          "x_best as typeset in DC eq. 26 (note 10).", choices=CTR_BIN_BASES),
         "engine": Field(str, "numba", "Implementation of the closed loop for algorithm mde: numba (the "
                         "compiled kernels of motorde.kernels, whole run in one call) or numpy (the reference). "
                         "Both draw the same random numbers. Other algorithms (nsga2, pso) run their "
                         "optimiser in numpy; with numba the window problem's J and G, the front ranks "
                         "and the crowding distances come from compiled kernels (same random numbers, "
                         "same results up to J1/J2's summation order).",
-                        choices=("numba", "numpy")),
+                        choices=ENGINES),
     },
     "memory": {
         "enabled": Field(bool, True, "External memory of non-dominated solutions (Exp 1: on; Exp 2-3: off)."),
@@ -142,22 +145,22 @@ SCHEMA = {
         "seed_fraction": Field(float, 0.5, "At most this fraction of NP comes from the memory.", low=0.0, high=1.0),
         "seed_previous": Field(str, "filtered", "Without memory members, which previous p_bar seeds the "
                                "population: the filtered (applied) or the raw choice (note 8).",
-                               choices=("filtered", "raw")),
+                               choices=SEED_PREVIOUS),
     },
     "decision": {
-        "rule": Field(str, "lp", "Decision maker: L_p compromise (eq. 27) or lowest J1 (Exp 3).",
-                      choices=("lp", "min_j1")),
+        "rule": Field(str, "lp", "Decision maker: L_p compromise (DC eq. 27) or lowest J1 (Exp 3).",
+                      choices=DECISION_RULES),
         "set": Field(str, "archive", "Set the choice is made from when the memory is on (note 7/12).",
-                     choices=("archive", "population")),
+                     choices=DECISION_SETS),
         "weights": _vec(2, "L_p weights w = (w1, w2), Sec. III.B.3.", [0.8, 0.2]),
         "eta": Field(float, 2.0, "L_p exponent eta.", low=1.0),
     },
     "filter": {
-        "kind": Field(str, "ema", "Reading of eq. (28) (note 8): ema y = a x + (1-a) y_prev; two_tap "
-                      "y = a x_k + (1-a) x_(k-1); none.", choices=FILTERS),
+        "kind": Field(str, "ema", "Reading of DC eq. 28 (note 8): ema y = a x + (1-a) y_prev; two_tap "
+                      "y = a x_k + (1-a) x_(k-1); none.", choices=FILTER_KINDS),
         "alpha": Field(float, 0.5, "Smoothing factor alpha.", low=0.0, high=1.0, low_open=True),
         "init": Field(str, "first", "Filter state at the first window: the first choice, or p_bar = 0 of "
-                      "Algorithm 1 line 1.", choices=("first", "zero")),
+                      "Algorithm 1 line 1.", choices=FILTER_INITS),
     },
     "metrics": {
         "t_start": Field(float, 0.1, "Errors are averaged over t in [t_start, t_f] (Sec. IV).", low=0.0),
@@ -165,12 +168,6 @@ SCHEMA = {
                                        "is not finite.", 1000.0),
     },
 }
-
-
-@dataclass
-class ClosedLoopResult:
-    row: dict
-    arrays: dict
 
 
 def _de_settings(cfg: dict, variant: dict) -> DESettings:
@@ -192,25 +189,11 @@ def make_optimiser(algorithm: str, cfg: dict, variant: dict | None):
     return registry.online_optimiser(algorithm, cfg, (variant or {}).get("params", {}))
 
 
-def mean_of_finite(values: np.ndarray) -> float:
-    """Mean over the windows that ran (NaN entries are windows after a divergence); NaN if none ran."""
-    finite = values[np.isfinite(values)]
-    return float(finite.mean()) if finite.size else float("nan")
-
-
-def _apply_filter(kind: str, alpha: float, raw: np.ndarray, prev_applied: np.ndarray,
-                  prev_raw: np.ndarray) -> np.ndarray:
-    if kind == "ema":
-        return alpha * raw + (1.0 - alpha) * prev_applied
-    if kind == "two_tap":
-        return alpha * raw + (1.0 - alpha) * prev_raw
-    return raw
-
-
 def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base_seed: int) -> ClosedLoopResult:
     """Simulate Algorithm 1 for one run. ``cfg`` is the resolved family config."""
-    if cfg["optimiser"]["engine"] == "numba" and algorithm == "mde":
-        from motorde.kernels import fast_closed_loop  # imported lazily: numba loads only when used
+    if cfg["optimiser"]["engine"] == ENGINES.numba and algorithm == "mde":
+        # imported lazily: numba loads only when used
+        from motorde.experiments.dc_motor_fast import fast_closed_loop
         return fast_closed_loop(cfg, algorithm, variant, seed, base_seed)
     t0 = time.perf_counter()
     pl, ct, wn, fl, mm, dc = (cfg[k] for k in ("plant", "controller", "window", "filter", "memory", "decision"))
@@ -248,7 +231,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
     front_J = np.empty((0, 2))
     n_eval = 0
     diverged = False
-    filter_started = fl["init"] == "zero"
+    filter_started = fl["init"] == FILTER_INITS.zero
     for k in range(n):
         u_plant = np.clip(u[k], u_lo, u_hi) if pl["clip_u"] else u[k]
         x[k + 1] = euler_step(x[k], u_plant, p_true[k], dt)
@@ -260,20 +243,20 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
         if k < nw:
             u[k + 1] = pl["u_initial"]
             continue
-        end = k + 1 if ct["timing"] == "current" else k
+        end = k + 1 if ct["timing"] == TIMINGS.current else k
         start = end - nw
         y_ctrl = y[end]
         if algorithm == "oracle":
             p_applied[k + 1] = p_raw[k + 1] = p_true[k + 1]
         else:
             prev_applied, prev_raw = p_applied[k], p_raw[k]
-            use_filter = fl["kind"] != "none" and filter_started
-            p_prev = (prev_applied if fl["kind"] == "ema" else prev_raw) if use_filter else None
+            # DC eq. 28's state; None until the filter has started (filter.init) or with kind none
+            p_prev = filter_state(fl["kind"], prev_applied, prev_raw) if filter_started else None
             ctx = ControlContext(x=y_ctrl, x2_prev=y[end - 1, 1], p_true=p_true[end],
-                                 p_prev=p_prev if wn["constraint_u"] == "applied" else None,
+                                 p_prev=p_prev if wn["constraint_u"] == CONSTRAINT_U.applied else None,
                                  alpha=fl["alpha"], kp=ct["kp"], kd=ct["kd"], w_ref=ct["w_ref"],
                                  p1p6_sign=sign, acceleration=ct["acceleration"], dt=dt)
-            if wn["constraint_u_over"] == "window":
+            if wn["constraint_u_over"] == CONSTRAINT_U_OVER.window:
                 ctx.x_window = y[start:end]
                 ctx.x2_prev_window = y[np.maximum(np.arange(start, end) - 1, 0), 1]
                 ctx.p_true_window = p_true[start:end]
@@ -282,7 +265,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
             # come from the compiled kernel, which is where most of the time went
             problem = DCWindowProblem(window, ctx, p_min, p_max, u_lo, u_hi, wn["quadrature"],
                                       engine=cfg["optimiser"]["engine"])
-            previous = prev_applied if mm["seed_previous"] == "filtered" else prev_raw
+            previous = prev_applied if mm["seed_previous"] == SEED_PREVIOUS.filtered else prev_raw
             out = solve_window(problem, optimise, memory, previous, rng, online)
             memory = out.memory
             n_eval += problem.n_evaluations
@@ -293,10 +276,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
             win["chosen_feasible"][i] = out.chosen_feasible
             front_X, front_J = out.front.X, out.front.J
             p_raw[k + 1] = out.chosen
-            if use_filter:
-                p_applied[k + 1] = _apply_filter(fl["kind"], fl["alpha"], out.chosen, prev_applied, prev_raw)
-            else:
-                p_applied[k + 1] = out.chosen
+            p_applied[k + 1] = out.chosen if p_prev is None else eq28_filter(out.chosen, p_prev, fl["alpha"])
             filter_started = True
         pa = p_applied[k + 1][None, :]
         acc = acceleration_estimate(ct["acceleration"], y_ctrl, pa, x2_prev=y[end - 1, 1], dt=dt,
@@ -308,48 +288,6 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
 
     return summarise_run(cfg, algorithm, t, x, y, u, p_applied, p_raw, p_true, win, front_X, front_J,
                          n_eval, diverged, t0)
-
-
-def summarise_run(cfg: dict, algorithm: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, u: np.ndarray,
-                  p_applied: np.ndarray, p_raw: np.ndarray, p_true: np.ndarray, win: dict[str, np.ndarray],
-                  front_X: np.ndarray, front_J: np.ndarray, n_eval: int, diverged: bool,
-                  t0: float) -> ClosedLoopResult:
-    """The runs.csv row and the per-run arrays of one closed loop (shared by both engines).
-
-    t: (n+1,); x, y: (n+1, 3) true and measured states; u: (n+1,); p_applied, p_raw, p_true:
-    (n+1, 6); win: per-window diagnostics, each (n - dw/dt,); front_X (k, 6), front_J (k, 2).
-    """
-    ct = cfg["controller"]
-    dt = cfg["plant"]["dt"]
-    n = t.shape[0] - 1
-    nw = int(round(cfg["window"]["dw"] / dt))
-    n_win = max(n - nw, 0)
-    k0 = int(np.ceil(cfg["metrics"]["t_start"] / dt - 1e-9))
-    abs_err = np.abs(ct["w_ref"] - x[k0:, 1])
-    if diverged:
-        mean_e = max_e = std_e = float("inf")
-    else:
-        mean_e, max_e, std_e = float(abs_err.mean()), float(abs_err.max()), float(abs_err.std())
-    uk = u[nw + 1:][np.isfinite(u[nw + 1:])]
-    oracle = algorithm == "oracle"
-    row = {
-        "mean_abs_error": mean_e,
-        "max_abs_error": max_e,
-        "std_abs_error": std_e,
-        "n_error_samples": int(abs_err.size),
-        "mean_nds": float("nan") if oracle else mean_of_finite(win["n_front"]),
-        "u_min": float(uk.min()) if uk.size else float("nan"),
-        "u_max": float(uk.max()) if uk.size else float("nan"),
-        "u_violations": int(((uk > ct["u_max"]) | (uk < ct["u_min"])).sum()),
-        "infeasible_choices": 0 if oracle else int(np.nansum(1.0 - win["chosen_feasible"])),
-        "diverged": bool(diverged),
-        "n_evaluations": int(n_eval),
-        "wall_seconds": time.perf_counter() - t0,
-    }
-    arrays = {"t": t, "x": x, "y": y, "u": u, "p_applied": p_applied, "p_raw": p_raw, "p_true": p_true,
-              "window_t": t[nw + 1: n + 1] if n_win else np.empty(0),
-              "front_X": front_X, "front_J": front_J, **{f"window_{k}": v for k, v in win.items()}}
-    return ClosedLoopResult(row, arrays)
 
 
 # --- family interface used by the runner ------------------------------------------------------

@@ -9,7 +9,7 @@ This is Algorithm 1 lines 7-29 around any population optimiser (MDE, NSGA-II, PS
   memory, the best by L_p when it holds more; otherwise the previous p_bar; the rest
   uniform in the box;
 * the optimiser's generations, updating the memory each generation (line 25);
-* the decision maker: L_p (eq. 27) or lowest J1 over the memory or the last population.
+* the decision maker: L_p (DC eq. 27) or lowest J1 over the memory or the last population.
 """
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from typing import Callable
 import numpy as np
 
 from motorde.core.problem import Population, Problem, evaluate_population
+from motorde.experiments.dc_options import DECISION_SETS
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.decision import choose, lp_distance
 from motorde.optimisers.pareto import nondominated_mask
@@ -77,7 +78,7 @@ def solve_window(problem: Problem, optimise: Optimiser, memory: Population | Non
         archive = update_archive(base, pop)
     pop, archive = optimise(problem, pop, archive, rng)
     last_front = _front_of(pop)
-    if s.memory and s.decision_set == "archive" and archive is not None and len(archive) > 0:
+    if s.memory and s.decision_set == DECISION_SETS.archive and archive is not None and len(archive) > 0:
         decide_from = archive
     else:
         decide_from = pop

@@ -1,8 +1,6 @@
-"""Compiled (numba) kernels: the DC-motor on-line tuning loop for algorithm "mde".
+"""Compiled (numba) kernels; they import nothing else of motorde (numpy, numba, stdlib only).
 
-``fast_closed_loop`` is what ``dc_motor.closed_loop`` dispatches to when
-``optimiser.engine`` is ``"numba"``; the kernels themselves live in :mod:`.dc_kernels`.
+:mod:`.dc_kernels`: the DC-motor on-line tuning loop for algorithm "mde", driven by
+``motorde.experiments.dc_motor_fast`` (which turns a config into the kernels' option codes);
+:mod:`.moo_kernels`: the NSGA-II / PSO ranking of the Exp-4 loop.
 """
-from motorde.kernels.fast_loop import fast_closed_loop
-
-__all__ = ["fast_closed_loop"]

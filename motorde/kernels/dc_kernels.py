@@ -1,24 +1,40 @@
 """numba kernels for the DC-motor on-line tuning loop (Algorithm 1 around MDE-IIP-NDSM).
 
-Every kernel mirrors a numpy reference function and is tested against it in
-``tests/test_kernels_match_reference.py``:
+Every kernel mirrors a numpy reference function, and the whole run is composed of them the way
+the reference is (``tests/experiments/test_kernels_match_reference.py`` checks each one):
 
-========================  =====================================================================
-kernel                    numpy reference
-========================  =====================================================================
-``evaluate_window``       ``DCWindowProblem.evaluate`` + ``core.problem.violation``
-``distinct_indices``      ``de_variants.distinct_indices``
-``binomial_mask``         ``de_variants.binomial_mask``
-``exponential_mask``      ``de_variants.exponential_mask``
-``mutate``                the five mutations of ``de_variants`` (9 variants = mutation x crossover)
-``repair``                ``de_variants.repair``
-``rank_secondary``        ``decision.ranking_key`` + ``constrained_order`` (as a comparison)
-``child_survives``        ``selection.child_survives``
-``archive_update``        ``archive.update_archive``
-``lp_distance``           ``decision.lp_distance``
-``choose``                ``decision.choose``
-``run_closed_loop``       ``experiments.dc_motor.closed_loop`` (algorithm "mde")
-========================  =====================================================================
+=========================  ====================================================================
+kernel                     numpy reference
+=========================  ====================================================================
+``control_u``              ``controllers.inverse_dynamics.control`` (DC eq. 2) + acceleration
+``eq28_filter``            ``controllers.parameter_filter.eq28_filter`` (DC eq. 28)
+``filter_state``           ``controllers.parameter_filter.filter_state``
+``plant_step``             ``plants.dc_motor.euler_step`` (DC eq. 1)
+``evaluate_window``        ``DCWindowProblem.evaluate`` + ``core.problem.violation``
+``window_problem``         ``WindowData`` + ``ControlContext`` of ``dc_motor.closed_loop``
+``evaluate_rows``          ``core.problem.evaluate_population`` on a ``DCWindowProblem``
+``distinct_indices``       ``de_variants.distinct_indices``
+``binomial_mask``          ``de_variants.binomial_mask``
+``exponential_mask``       ``de_variants.exponential_mask``
+``mutate``                 the five mutations of ``de_variants`` (9 variants = mutation x crossover)
+``trial_vectors``          ``de_variants.trial_vectors``
+``repair``                 ``de_variants.repair``
+``rank_secondary``         ``decision.ranking_key`` + ``constrained_order`` (as a comparison)
+``child_survives``         ``selection.child_survives``
+``merge``                  ``selection.merge``
+``archive_update``         ``archive.update_archive``
+``front_mask``             ``online._front_of``
+``lp_distance``            ``decision.lp_distance`` (DC eq. 27)
+``choose``                 ``decision.choose``
+``mde_generation``         one generation of ``mde.mde_optimise`` (its loop: ``solve_window``)
+``reevaluate_memory``      ``online.solve_window``: memory re-evaluation (reading note 6)
+``induced_population``     ``online.solve_window``: the induced initial population
+``decide``                 ``online.solve_window``: the decision and the front
+``solve_window``           ``online.solve_window`` with MDE
+``run_closed_loop``        ``experiments.dc_motor.closed_loop`` (algorithm "mde")
+=========================  ====================================================================
+
+The config reaches ``run_closed_loop`` as option codes (``experiments.dc_motor_fast``).
 
 Randomness: the kernels take the run's ``numpy.random.Generator`` itself (numba >= 0.56 types
 Generator objects) and draw from it in exactly the order and shape the numpy reference does, so
@@ -37,7 +53,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# --- option codes (the wrapper in ``fast_loop`` maps config strings onto these) -------------
+# --- option codes ---------------------------------------------------------------------------
+# A string option reaches the kernel as its position in its option list, which is defined once
+# outside this module (which imports nothing of motorde): ``experiments.dc_motor_fast.KERNEL_CODED``
+# names each list and the constant prefix below, and tests/experiments/test_dc_option_codes.py
+# checks that every constant equals the position of its value and that every value has one.
 # integer options, indices into ``iopt``
 I_NP, I_GMAX, I_NW, I_N, I_TIMING, I_ACC, I_CLIPU, I_CONSTRAINT_U, I_BOUNDS, I_VIOL = range(10)
 I_RANKING, I_TIE, I_SURVIVAL, I_MUT, I_CROSS, I_NIDX, I_NEED_ORDER, I_MEM, I_REEVAL = range(10, 19)
@@ -48,17 +68,22 @@ F_DT, F_UINIT, F_KP, F_KD, F_WREF, F_SIGN, F_UMIN, F_UMAX, F_F, F_K, F_CR = rang
 F_W1, F_W2, F_ETA, F_ALPHA, F_DIVERGE = range(11, 16)
 N_FOPT = 16
 
-MUT_RAND1, MUT_BEST1, MUT_CTR, MUT_CTB, MUT_RAND2DIR = range(5)
-CROSS_BIN, CROSS_EXP, CROSS_NONE = range(3)
-ACC_MODEL, ACC_DIFFERENCE, ACC_PLANT = range(3)
-BH_CONSTRAINT, BH_CLIP, BH_REFLECT, BH_RESAMPLE = range(4)
-VM_COUNT, VM_MAGNITUDE = range(2)
-RANK_LP, RANK_J1 = range(2)
-TIE_COIN, TIE_PARENT, TIE_CHILD = range(3)
-SURV_PARETO, SURV_J1 = range(2)
-RULE_LP, RULE_MIN_J1 = range(2)
-SET_ARCHIVE, SET_POPULATION = range(2)
-FILT_EMA, FILT_TWO_TAP, FILT_NONE = range(3)
+MUT_RAND_1, MUT_BEST_1, MUT_CURRENT_TO_RAND_1, MUT_CURRENT_TO_BEST_1, MUT_RAND_2_DIR = range(5)  # MUTATIONS
+CROSS_BIN, CROSS_EXP, CROSS_NONE = range(3)                             # de_variants.CROSSOVERS
+TIMING_CURRENT, TIMING_DELAYED = range(2)                               # dc_options.TIMINGS
+ACC_MODEL, ACC_DIFFERENCE, ACC_PLANT = range(3)                         # ACCELERATION_ESTIMATES
+CU_APPLIED, CU_RAW = range(2)                                           # dc_options.CONSTRAINT_U
+UOVER_NEXT, UOVER_WINDOW = range(2)                                     # dc_options.CONSTRAINT_U_OVER
+BH_CONSTRAINT, BH_CLIP, BH_REFLECT, BH_RESAMPLE = range(4)              # de_variants.BOUNDS_HANDLING
+VM_COUNT, VM_MAGNITUDE = range(2)                                       # core.problem.VIOLATION_MEASURES
+RANK_LP, RANK_J1 = range(2)                                             # decision.RANKINGS
+TIE_COIN, TIE_PARENT, TIE_CHILD = range(3)                              # selection.TIE_RULES
+SURV_PARETO, SURV_J1 = range(2)                                         # selection.SURVIVAL
+RULE_LP, RULE_MIN_J1 = range(2)                                         # decision.DECISION_RULES
+SET_ARCHIVE, SET_POPULATION = range(2)                                  # dc_options.DECISION_SETS
+FILT_EMA, FILT_TWO_TAP, FILT_NONE = range(3)                           # FILTER_KINDS
+FINIT_FIRST, FINIT_ZERO = range(2)                                      # FILTER_INITS
+SEEDPREV_FILTERED, SEEDPREV_RAW = range(2)                              # dc_options.SEED_PREVIOUS
 
 N_CON = 14  # [g1, g2, g3 (6), g4 (6)], DCWindowProblem's column layout
 D = 6       # n_var, p_bar = [pb1..pb6]
@@ -105,11 +130,27 @@ def dominates2(a0: float, a1: float, b0: float, b1: float) -> bool:
     return a0 <= b0 and a1 <= b1 and (a0 < b0 or a1 < b1)
 
 
-# --- window evaluation --------------------------------------------------------------------
+# --- controller: DC eq. 2 and the DC eq. 28 filter -------------------------------------------
+
+@njit(**_JIT)
+def eq28_filter(alpha: float, raw: float, previous: float) -> float:
+    """DC eq. 28 for one component: alpha raw + (1 - alpha) previous (``parameter_filter.eq28_filter``)."""
+    return alpha * raw + (1.0 - alpha) * previous
+
+
+@njit(**_JIT)
+def filter_state(kind, prev_applied, prev_raw, state):
+    """state (6,) <- what DC eq. 28 blends with (``parameter_filter.filter_state``): the previous
+    applied p_bar (FILT_EMA) or raw choice (FILT_TWO_TAP). Not called for FILT_NONE."""
+    if kind == FILT_EMA:
+        state[:] = prev_applied
+    else:
+        state[:] = prev_raw
+
 
 @njit(**_JIT)
 def control_u(q1, q2, q3, q4, q5, q6, xs1, xs2, x2p, pt, acc_mode, dt, kp, kd, w_ref, sign):
-    """Eq. (2) for one (filtered) p_bar = (q1..q6) at a measured state with speed xs1 and current
+    """DC eq. 2 for one (filtered) p_bar = (q1..q6) at a measured state with speed xs1 and current
     xs2; x2p: the speed one sample earlier, pt (6,): true p (acceleration "plant")."""
     if acc_mode == ACC_MODEL:
         acc = -q1 * xs1 + q2 * xs2 - q6
@@ -131,14 +172,14 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
 
     P: (>= n_rows, 6) candidates p_bar. Window data (Definition 2): x_start (3,) measured state at
     t_m, u_win (n,) recorded inputs, x_meas (n, 3) measured states t_m+dt..t_n, wq (n+1,) quadrature
-    weights. Control context of g1/g2 (eq. 2): xc (3,) state u(t+dt) is computed from, x2_prev
+    weights. Control context of g1/g2 (DC eq. 2): xc (3,) state u(t+dt) is computed from, x2_prev
     previous measured speed, p_true_c (6,) true p (acceleration "plant"), p_prev (6,) filter state
     (used when ``use_pprev``), alpha. scale (14,) magnitude divisors.
     u_over_window (``window.constraint_u_over == "window"``): g1/g2 also hold at every window
     sample, xw (m, 3) measured states, x2pw (m,) the speed one sample before each, ptw (m, 6) true
     p (``dc_window.control_range``); otherwise these are ignored (pass (0, .) arrays).
-    Outputs (written in place): J (>= n_rows, 2) = [J1, J2] (eq. 3), G (>= n_rows, 14) = [g1, g2,
-    g3 (6), g4 (6)] (eqs. 15-18), viol (>= n_rows,), feas (>= n_rows,) bool.
+    Outputs (written in place): J (>= n_rows, 2) = [J1, J2] (DC eq. 3), G (>= n_rows, 14) = [g1, g2,
+    g3 (6), g4 (6)] (DC eqs. 15-18), viol (>= n_rows,), feas (>= n_rows,) bool.
 
     The arithmetic copies the reference expression by expression (so G and the states are bit
     identical); only the sums over time steps in J1/J2 are accumulated sequentially, where the
@@ -146,8 +187,6 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
     The k = 0 sample is skipped: e_bar(t_m) = 0 and s(t_m) = 0, so its term is exactly zero.
     """
     n = u_win.shape[0]
-    a = alpha
-    b = 1.0 - alpha
     t = np.empty(N_CON)  # magnitude terms, reused across rows
     for r in range(n_rows):
         p1 = P[r, 0]
@@ -156,7 +195,7 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
         p4 = P[r, 3]
         p5 = P[r, 4]
         p6 = P[r, 5]
-        # estimated model x_bar and sensitivities s^i_j (eqs. 7-12), zero initial conditions
+        # estimated model x_bar and sensitivities s^i_j (DC eqs. 7-12), zero initial conditions
         x0 = x_start[0]
         x1 = x_start[1]
         x2 = x_start[2]
@@ -171,22 +210,22 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
             nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
             # ds = A s + df/dp; the extra df/dp terms are added after, as the reference does
             d00 = s01
-            d01 = -p1 * s01 + p2 * s02 - x1        # eq. (7)
+            d01 = -p1 * s01 + p2 * s02 - x1        # DC eq. 7
             d02 = -p3 * s01 - p4 * s02
             d10 = s11
-            d11 = -p1 * s11 + p2 * s12 + x2        # eq. (8)
+            d11 = -p1 * s11 + p2 * s12 + x2        # DC eq. 8
             d12 = -p3 * s11 - p4 * s12
             d20 = s21
             d21 = -p1 * s21 + p2 * s22
-            d22 = -p3 * s21 - p4 * s22 - x1        # eq. (9)
+            d22 = -p3 * s21 - p4 * s22 - x1        # DC eq. 9
             d30 = s31
             d31 = -p1 * s31 + p2 * s32
-            d32 = -p3 * s31 - p4 * s32 - x2        # eq. (10)
+            d32 = -p3 * s31 - p4 * s32 - x2        # DC eq. 10
             d40 = s41
             d41 = -p1 * s41 + p2 * s42
-            d42 = -p3 * s41 - p4 * s42 + u         # eq. (11)
+            d42 = -p3 * s41 - p4 * s42 + u         # DC eq. 11
             d50 = s51
-            d51 = -p1 * s51 + p2 * s52 - 1.0       # eq. (12)
+            d51 = -p1 * s51 + p2 * s52 - 1.0       # DC eq. 12
             d52 = -p3 * s51 - p4 * s52
             s00 = s00 + dt * d00
             s01 = s01 + dt * d01
@@ -214,7 +253,7 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
             e2 = x_meas[k, 2] - x2
             w = wq[k + 1]
             J1 += w * (e0 * e0 + e1 * e1 + e2 * e2)
-            g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)   # eq. (4)
+            g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)   # DC eq. 4
             g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
             g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
             g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
@@ -223,14 +262,14 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
             J2 += w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
         J[r, 0] = J1
         J[r, 1] = J2
-        # g1/g2: the control this candidate would produce (eq. 2), after the filter of eq. (28)
+        # g1/g2: the control this candidate would produce (DC eq. 2), after the DC eq. 28 filter
         if use_pprev:
-            q1 = a * p1 + b * p_prev[0]
-            q2 = a * p2 + b * p_prev[1]
-            q3 = a * p3 + b * p_prev[2]
-            q4 = a * p4 + b * p_prev[3]
-            q5 = a * p5 + b * p_prev[4]
-            q6 = a * p6 + b * p_prev[5]
+            q1 = eq28_filter(alpha, p1, p_prev[0])
+            q2 = eq28_filter(alpha, p2, p_prev[1])
+            q3 = eq28_filter(alpha, p3, p_prev[2])
+            q4 = eq28_filter(alpha, p4, p_prev[3])
+            q5 = eq28_filter(alpha, p5, p_prev[4])
+            q6 = eq28_filter(alpha, p6, p_prev[5])
         else:
             q1, q2, q3, q4, q5, q6 = p1, p2, p3, p4, p5, p6
         uc = control_u(q1, q2, q3, q4, q5, q6, xc[1], xc[2], x2_prev, p_true_c, acc_mode, dt, kp, kd, w_ref,
@@ -367,7 +406,7 @@ def rank_before(p, q, feas, sec):
 
 @njit(**_JIT)
 def mutate(kind, X, R, best, feas, sec, F, K, V):
-    """Mutant vectors V (NP, 6) of eq. (26) from X (NP, 6) and indices R (NP, >= n_indices).
+    """Mutant vectors V (NP, 6) of DC eq. 26 from X (NP, 6) and indices R (NP, >= n_indices).
 
     best: index of x_best. feas/sec: feasibility and secondary ranking key, which define the
     order f(w1) < f(w2) of rand/2/dir. Expressions are those of the reference, term by term.
@@ -375,19 +414,19 @@ def mutate(kind, X, R, best, feas, sec, F, K, V):
     n_pop, dim = X.shape
     hF = 0.5 * F
     for i in range(n_pop):
-        if kind == MUT_RAND1:
+        if kind == MUT_RAND_1:
             for j in range(dim):
                 V[i, j] = X[R[i, 0], j] + F * (X[R[i, 1], j] - X[R[i, 2], j])
-        elif kind == MUT_BEST1:
+        elif kind == MUT_BEST_1:
             for j in range(dim):
                 V[i, j] = X[best, j] + F * (X[R[i, 0], j] - X[R[i, 1], j])
-        elif kind == MUT_CTR:
+        elif kind == MUT_CURRENT_TO_RAND_1:
             for j in range(dim):
                 V[i, j] = X[i, j] + K * (X[R[i, 2], j] - X[i, j]) + F * (X[R[i, 0], j] - X[R[i, 1], j])
-        elif kind == MUT_CTB:
+        elif kind == MUT_CURRENT_TO_BEST_1:
             for j in range(dim):
                 V[i, j] = X[i, j] + K * (X[best, j] - X[i, j]) + F * (X[R[i, 0], j] - X[R[i, 1], j])
-        else:
+        else:  # MUT_RAND_2_DIR
             a, b, c, d = R[i, 0], R[i, 1], R[i, 2], R[i, 3]
             if rank_before(b, a, feas, sec):
                 w1, w2 = b, a
@@ -444,7 +483,7 @@ def repair(U, lower, upper, mode, rng):
 
 @njit(**_JIT)
 def lp_distance(J, idx, n_idx, w1, w2, eta, jmax0, jmax1, out):
-    """Eq. (27) with J* = 0 for rows ``idx[:n_idx]`` of J (N, 2): out[t] = L_p of J[idx[t]].
+    """DC eq. 27 with J* = 0 for rows ``idx[:n_idx]`` of J (N, 2): out[t] = L_p of J[idx[t]].
 
     An objective with zero range (J_max - J* = 0) contributes 0, as in the reference.
     """
@@ -665,7 +704,240 @@ def front_mask(J, feas, n, mask):
                 break
 
 
-# --- the whole run -------------------------------------------------------------------------
+# --- the whole run: one helper per function of the numpy reference ---------------------------
+#
+# Tuples group what the reference keeps in one object, so the helpers' signatures read like the
+# reference's: W the window problem (``DCWindowProblem``: WindowData + ControlContext), pop and
+# child the populations (``Population``: X, J, G, violation, feasible), de the ``DESettings``,
+# online the ``OnlineSettings``.
+W_LOWER, W_UPPER = 16, 17  # positions of p_MIN, p_MAX in W (evaluate_window's lower, upper)
+
+@njit(**_JIT)
+def plant_step(x, k, u_plant, pk, dt):
+    """x[k+1] (3,) from x[k] under u_plant and the true p pk (6,): one explicit Euler step of
+    DC eq. 1 (``plants.dc_motor.euler_step``, Algorithm 1 line 3)."""
+    xk = x[k]
+    dx1 = -pk[0] * xk[1] + pk[1] * xk[2] - pk[5]
+    dx2 = -pk[2] * xk[1] - pk[3] * xk[2] + pk[4] * u_plant
+    x[k + 1, 0] = xk[0] + xk[1] * dt
+    x[k + 1, 1] = xk[1] + dx1 * dt
+    x[k + 1, 2] = xk[2] + dx2 * dt
+
+
+@njit(**_JIT)
+def window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_pprev, alpha, kp, kd, w_ref, sign, acc_mode,
+                   lower, upper, u_lo, u_hi, viol_measure, scale, u_over_window):
+    """W: the window t_start..t_end as the tuple of ``evaluate_window``'s arguments
+    (``dc_motor.closed_loop`` building WindowData, ControlContext and DCWindowProblem).
+
+    y (n+1, 3) measured states, u (n+1,) inputs, p_true (n+1, 6); the control context is taken at
+    t_end, and with ``u_over_window`` also at the samples t_start..t_end-1 (their previous speed
+    clamped at sample 0, as the reference's ``np.maximum(..., 0)``).
+    """
+    if u_over_window:
+        xw = y[start:end]
+        ptw = p_true[start:end]
+        x2pw = np.empty(end - start)
+        for jw in range(start, end):
+            x2pw[jw - start] = y[max(jw - 1, 0), 1]
+    else:
+        xw = y[0:0]
+        ptw = p_true[0:0]
+        x2pw = np.empty(0)
+    return (y[start], u[start:end], y[start + 1:end + 1], wq, dt, y[end], y[end - 1, 1], p_true[end], p_prev,
+            use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure, scale,
+            u_over_window, xw, x2pw, ptw)
+
+
+@njit(inline="always", **_JIT)
+def evaluate_rows(W, P, n_rows, J, G, viol, feas):
+    """``evaluate_population(problem, P[:n_rows])``: :func:`evaluate_window` on the window W."""
+    evaluate_window(P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10], W[11], W[12],
+                    W[13], W[14], W[15], W[16], W[17], W[18], W[19], W[20], W[21], W[22], W[23], W[24], W[25],
+                    J, G, viol, feas)
+
+
+@njit(**_JIT)
+def reevaluate_memory(W, aX, aJ, na):
+    """The memory aX[:na] (6 columns), aJ[:na] (2) re-evaluated on the new window W, keeping
+    its feasible non-dominated members in order (reading note 6; the first step of
+    ``online.solve_window``: ``evaluate_population`` then ``_front_of``). Returns the new na."""
+    mJ = np.empty((na, 2))
+    mG = np.empty((na, N_CON))
+    mv = np.empty(na)
+    mf = np.empty(na, np.bool_)
+    evaluate_rows(W, aX, na, mJ, mG, mv, mf)
+    mmask = np.empty(na, np.bool_)
+    front_mask(mJ, mf, na, mmask)
+    w = 0
+    for q in range(na):
+        if mmask[q]:
+            aX[w] = aX[q]
+            aJ[w] = mJ[q]
+            w += 1
+    return w
+
+
+@njit(**_JIT)
+def induced_population(rng, X, aX, aJ, na, from_memory, previous, n_seed_max, lower, span, w1, w2, eta):
+    """X (NP, 6) <- the induced initial population of ``online.solve_window``.
+
+    from_memory: at most n_seed_max members of the memory aX[:na], the n_seed_max best by L_p
+    (DC eq. 27, stable) kept in memory order when it holds more; otherwise previous (6,), the
+    previous p_bar. The remaining rows are uniform in the box lower + U(0, 1) span.
+    """
+    NP = X.shape[0]
+    if from_memory:
+        if na > n_seed_max:
+            allidx = np.arange(na)
+            key = np.empty(na)
+            lp_distance(aJ, allidx, na, w1, w2, eta, column_max(aJ, allidx, na, 0),
+                        column_max(aJ, allidx, na, 1), key)
+            ns = 0
+            for q in range(na):
+                rank = 0
+                for q2 in range(na):
+                    if nan_last_less(key[q2], key[q]) or (
+                            q2 < q and not nan_last_less(key[q], key[q2])):
+                        rank += 1
+                if rank < n_seed_max and ns < NP:
+                    X[ns] = aX[q]
+                    ns += 1
+        else:
+            ns = min(na, NP)
+            for q in range(ns):
+                X[q] = aX[q]
+    else:
+        X[0] = previous
+        ns = 1
+    for i in range(ns, NP):
+        for j in range(D):
+            X[i, j] = lower[j] + rng.random() * span[j]
+
+
+@njit(**_JIT)
+def trial_vectors(rng, mut, cross, n_idx, X, best, feas, sec, F, K, CR, R, V, M, U):
+    """U (NP, 6) <- mutation (DC eq. 26) plus crossover of the whole population X (NP, 6)
+    (``de_variants.trial_vectors``). R (NP, 4), V (NP, 6), M (NP, 6) bool: scratch."""
+    n_pop, dim = X.shape
+    distinct_indices(rng, n_pop, n_idx, R)
+    mutate(mut, X, R, best, feas, sec, F, K, V)
+    if cross == CROSS_BIN:
+        binomial_mask(rng, n_pop, dim, CR, M)
+        crossover(M, V, X, U)
+    elif cross == CROSS_EXP:
+        exponential_mask(rng, n_pop, dim, CR, M)
+        crossover(M, V, X, U)
+    else:
+        U[:] = V
+
+
+@njit(**_JIT)
+def mde_generation(rng, W, pop, child, scratch, de):
+    """One generation of ``mde.mde_optimise`` on the window W, pop updated in place: ranking,
+    trial vectors, bound handling, evaluation, Algorithm 2's survival and the merge."""
+    X, J, G, viol, feas = pop
+    cX, cJ, cG, cv, cf = child
+    R, V, M, take, sec = scratch
+    (G_max, need_order, ranking, n_idx, mut, cross, F, K, CR, bounds_mode, tie_rule, survival,
+     w1, w2, eta) = de
+    NP = X.shape[0]
+    best = 0
+    if need_order:
+        best = rank_secondary(J, viol, feas, NP, ranking, w1, w2, eta, sec)
+    trial_vectors(rng, mut, cross, n_idx, X, best, feas, sec, F, K, CR, R, V, M, cX)
+    repair(cX, W[W_LOWER], W[W_UPPER], bounds_mode, rng)
+    evaluate_rows(W, cX, NP, cJ, cG, cv, cf)
+    child_survives(rng, J, viol, feas, cJ, cv, cf, tie_rule, survival, take)
+    merge(take, X, J, G, viol, feas, cX, cJ, cG, cv, cf)
+
+
+@njit(**_JIT)
+def decide(pop, aX, aJ, na, memory_on, set_archive, rule, w1, w2, eta, fmask):
+    """The decision maker at the end of ``online.solve_window`` (``decision.choose``).
+
+    Chooses from the memory aX[:na] (set_archive and a non-empty memory) or the population.
+    Returns (chosen (6,), its J1, J2, its feasibility, front_X (m, 6), front_J (m, 2), the
+    number of feasible members of the population): the front is the memory when it is in use,
+    else the population's feasible non-dominated members (fmask (NP,) bool: scratch).
+    """
+    X, J, G, viol, feas = pop
+    NP = X.shape[0]
+    n_feas = 0
+    for i in range(NP):
+        if feas[i]:
+            n_feas += 1
+    use_archive = memory_on and na > 0
+    if use_archive and set_archive:
+        ones = np.ones(na, np.bool_)
+        kc = choose(aJ, np.zeros(na), ones, na, rule, w1, w2, eta)
+        chosen = aX[kc].copy()
+        cj0, cj1 = aJ[kc, 0], aJ[kc, 1]
+        c_feas = True
+    else:
+        kc = choose(J, viol, feas, NP, rule, w1, w2, eta)
+        chosen = X[kc].copy()
+        cj0, cj1 = J[kc, 0], J[kc, 1]
+        c_feas = feas[kc]
+    if use_archive:
+        front_X = aX[:na].copy()
+        front_J = aJ[:na].copy()
+    else:
+        front_mask(J, feas, NP, fmask)
+        nfront = 0
+        for i in range(NP):
+            if fmask[i]:
+                nfront += 1
+        front_X = np.empty((nfront, D))
+        front_J = np.empty((nfront, 2))
+        t = 0
+        for i in range(NP):
+            if fmask[i]:
+                front_X[t] = X[i]
+                front_J[t] = J[i]
+                t += 1
+    return chosen, cj0, cj1, c_feas, front_X, front_J, n_feas
+
+
+@njit(**_JIT)
+def solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous, span, online, de):
+    """``online.solve_window`` with MDE as the optimiser, on the window W.
+
+    Memory re-evaluation (reading note 6), the induced initial population, its evaluation and
+    the memory update, the MDE generations, :func:`decide`. aX, aJ, na: the memory
+    (``have_memory``: the reference's ``memory is not None``); previous (6,): the previous p_bar
+    that seeds the population without memory members; span (6,) p_MAX - p_MIN.
+    Returns (aX, aJ, na, have_memory, chosen, J1, J2, feasible, front_X, front_J, n_feasible,
+    evaluations).
+    """
+    NP, memory_on, reevaluate, n_seed_max, rule, set_archive, w1, w2, eta = online
+    X, J, G, viol, feas = pop
+    fmask = np.empty(NP, np.bool_)
+    n_eval = 0
+    if memory_on and have_memory and na > 0 and reevaluate:
+        n_eval += na
+        na = reevaluate_memory(W, aX, aJ, na)
+    induced_population(rng, X, aX, aJ, na, memory_on and have_memory and na > 0, previous, n_seed_max,
+                       W[W_LOWER], span, w1, w2, eta)
+    evaluate_rows(W, X, NP, J, G, viol, feas)
+    n_eval += NP
+    if memory_on:
+        if not have_memory:
+            na = 0
+        aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
+        have_memory = True
+    # the optimiser, ``mde.mde_optimise``: G_max generations, the memory updated after each
+    # (Algorithm 1 line 25); its loop stays here because every extra level of calls above
+    # evaluate_window makes numba optimise that code once more on a cold cache
+    for _g in range(de[0]):
+        mde_generation(rng, W, pop, child, scratch, de)
+        if memory_on:
+            aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
+    n_eval += de[0] * NP
+    chosen, cj0, cj1, c_feas, front_X, front_J, n_feas = decide(pop, aX, aJ, na, memory_on, set_archive, rule,
+                                                                w1, w2, eta, fmask)
+    return aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval
+
 
 @njit(**_JIT)
 def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale):
@@ -681,31 +953,18 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     n_front, n_feasible, chosen_feasible, front_X (m, 6), front_J (m, 2), n_eval, diverged.
     """
     NP = iopt[I_NP]
-    G_max = iopt[I_GMAX]
     nw = iopt[I_NW]
     n = iopt[I_N]
-    timing_current = iopt[I_TIMING] == 0
+    timing_current = iopt[I_TIMING] == TIMING_CURRENT
     acc_mode = iopt[I_ACC]
     clip_u = iopt[I_CLIPU] != 0
-    constraint_applied = iopt[I_CONSTRAINT_U] == 0
-    bounds_mode = iopt[I_BOUNDS]
+    constraint_applied = iopt[I_CONSTRAINT_U] == CU_APPLIED
     viol_measure = iopt[I_VIOL]
-    ranking = iopt[I_RANKING]
-    tie_rule = iopt[I_TIE]
-    survival = iopt[I_SURVIVAL]
-    mut = iopt[I_MUT]
-    cross = iopt[I_CROSS]
-    n_idx = iopt[I_NIDX]
-    need_order = iopt[I_NEED_ORDER] != 0
     memory_on = iopt[I_MEM] != 0
-    reevaluate = iopt[I_REEVAL] != 0
-    n_seed_max = iopt[I_NSEEDMAX]
-    seed_filtered = iopt[I_SEEDPREV] == 0
-    rule = iopt[I_RULE]
-    set_archive = iopt[I_SET] == 0
+    seed_filtered = iopt[I_SEEDPREV] == SEEDPREV_FILTERED
     fkind = iopt[I_FILTER]
-    filter_started = iopt[I_FINIT] == 1
-    u_over_window = iopt[I_UOVER] == 1
+    filter_started = iopt[I_FINIT] == FINIT_ZERO
+    u_over_window = iopt[I_UOVER] == UOVER_WINDOW
     dt = fopt[F_DT]
     u_init = fopt[F_UINIT]
     kp = fopt[F_KP]
@@ -714,14 +973,15 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     sign = fopt[F_SIGN]
     u_lo = fopt[F_UMIN]
     u_hi = fopt[F_UMAX]
-    Fs = fopt[F_F]
-    Ks = fopt[F_K]
-    CR = fopt[F_CR]
     w1 = fopt[F_W1]
     w2 = fopt[F_W2]
     eta = fopt[F_ETA]
     alpha = fopt[F_ALPHA]
     diverge_abs = fopt[F_DIVERGE]
+    de = (iopt[I_GMAX], iopt[I_NEED_ORDER] != 0, iopt[I_RANKING], iopt[I_NIDX], iopt[I_MUT], iopt[I_CROSS],
+          fopt[F_F], fopt[F_K], fopt[F_CR], iopt[I_BOUNDS], iopt[I_TIE], iopt[I_SURVIVAL], w1, w2, eta)
+    online = (NP, memory_on, iopt[I_REEVAL] != 0, iopt[I_NSEEDMAX], iopt[I_RULE], iopt[I_SET] == SET_ARCHIVE,
+              w1, w2, eta)
 
     x = np.full((n + 1, 3), np.nan)
     y = np.full((n + 1, 3), np.nan)
@@ -735,27 +995,17 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     u[0] = u_init
 
     # population, children and scratch buffers, allocated once per run
-    X = np.empty((NP, D))
-    J = np.empty((NP, 2))
-    G = np.empty((NP, N_CON))
-    viol = np.empty(NP)
-    feas = np.empty(NP, np.bool_)
-    cX = np.empty((NP, D))
-    cJ = np.empty((NP, 2))
-    cG = np.empty((NP, N_CON))
-    cv = np.empty(NP)
-    cf = np.empty(NP, np.bool_)
-    V = np.empty((NP, D))
-    M = np.empty((NP, D), np.bool_)
-    R = np.zeros((NP, 4), np.int64)
-    take = np.empty(NP, np.bool_)
-    sec = np.zeros(NP)
-    fmask = np.empty(NP, np.bool_)
+    pop = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP), np.empty(NP, np.bool_))
+    child = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP), np.empty(NP, np.bool_))
+    scratch = (np.zeros((NP, 4), np.int64), np.empty((NP, D)), np.empty((NP, D), np.bool_),
+               np.empty(NP, np.bool_), np.zeros(NP))
     span = upper - lower
     aX = np.empty((4 * NP, D))
     aJ = np.empty((4 * NP, 2))
-    na = 0
-    have_memory = False   # the reference's ``memory is not None``
+    # typed int64/bool from the start: a literal 0 / False here would make numba compile
+    # solve_window and everything below it twice, once for the literal and once for the variable
+    na = np.int64(0)
+    have_memory = np.bool_(False)   # the reference's ``memory is not None``
     front_X = np.empty((0, D))
     front_J = np.empty((0, 2))
     n_eval = 0
@@ -766,13 +1016,7 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
         u_plant = u[k]
         if clip_u:
             u_plant = min(max(u_plant, u_lo), u_hi)
-        pk = p_true[k]
-        xk = x[k]
-        dx1 = -pk[0] * xk[1] + pk[1] * xk[2] - pk[5]
-        dx2 = -pk[2] * xk[1] - pk[3] * xk[2] + pk[4] * u_plant
-        x[k + 1, 0] = xk[0] + xk[1] * dt
-        x[k + 1, 1] = xk[1] + dx1 * dt
-        x[k + 1, 2] = xk[2] + dx2 * dt
+        plant_step(x, k, u_plant, p_true[k], dt)
         for j in range(3):
             y[k + 1, j] = x[k + 1, j] + noise_std[j] * z[k + 1, j]
         err = w_ref - x[k + 1, 1]
@@ -785,148 +1029,19 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
             continue
         end = k + 1 if timing_current else k
         start = end - nw
-        yc = y[end]
-        x2_prev = y[end - 1, 1]
-        pt_c = p_true[end]
         prev_applied = p_applied[k]
         prev_raw = p_raw[k]
         use_filter = fkind != FILT_NONE and filter_started
         if use_filter:
-            if fkind == FILT_EMA:
-                p_prev[:] = prev_applied
-            else:
-                p_prev[:] = prev_raw
-        use_pprev = use_filter and constraint_applied
-        x_start = y[start]
-        u_win = u[start:end]
-        x_meas = y[start + 1:end + 1]
-        if u_over_window:
-            xw = y[start:end]
-            ptw = p_true[start:end]
-            x2pw = np.empty(end - start)
-            for jw in range(start, end):
-                x2pw[jw - start] = y[max(jw - 1, 0), 1]
-        else:
-            xw = y[0:0]
-            ptw = p_true[0:0]
-            x2pw = np.empty(0)
+            filter_state(fkind, prev_applied, prev_raw, p_prev)
+        W = window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_filter and constraint_applied, alpha, kp,
+                           kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure, scale,
+                           u_over_window)
+        previous = prev_applied if seed_filtered else prev_raw
+        aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval_w = solve_window(
+            rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous, span, online, de)
+        n_eval += n_eval_w
 
-        # --- solve_window: memory re-evaluation (reading note 6)
-        if memory_on and have_memory and na > 0 and reevaluate:
-            mJ = np.empty((na, 2))
-            mG = np.empty((na, N_CON))
-            mv = np.empty(na)
-            mf = np.empty(na, np.bool_)
-            evaluate_window(aX, na, x_start, u_win, x_meas, wq, dt, yc, x2_prev, pt_c, p_prev, use_pprev,
-                            alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure,
-                            scale, u_over_window, xw, x2pw, ptw, mJ, mG, mv, mf)
-            n_eval += na
-            mmask = np.empty(na, np.bool_)
-            front_mask(mJ, mf, na, mmask)
-            w = 0
-            for q in range(na):
-                if mmask[q]:
-                    aX[w] = aX[q]
-                    aJ[w] = mJ[q]
-                    w += 1
-            na = w
-        # induced initial population
-        if memory_on and have_memory and na > 0:
-            if na > n_seed_max:
-                # the n_seed_max best by L_p (stable), kept in archive order
-                allidx = np.arange(na)
-                key = np.empty(na)
-                lp_distance(aJ, allidx, na, w1, w2, eta, column_max(aJ, allidx, na, 0),
-                            column_max(aJ, allidx, na, 1), key)
-                ns = 0
-                for q in range(na):
-                    rank = 0
-                    for q2 in range(na):
-                        if nan_last_less(key[q2], key[q]) or (
-                                q2 < q and not nan_last_less(key[q], key[q2])):
-                            rank += 1
-                    if rank < n_seed_max and ns < NP:
-                        X[ns] = aX[q]
-                        ns += 1
-            else:
-                ns = min(na, NP)
-                for q in range(ns):
-                    X[q] = aX[q]
-        else:
-            X[0] = prev_applied if seed_filtered else prev_raw
-            ns = 1
-        for i in range(ns, NP):
-            for j in range(D):
-                X[i, j] = lower[j] + rng.random() * span[j]
-        evaluate_window(X, NP, x_start, u_win, x_meas, wq, dt, yc, x2_prev, pt_c, p_prev, use_pprev,
-                        alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure,
-                        scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas)
-        n_eval += NP
-        if memory_on:
-            if not have_memory:
-                na = 0
-            aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
-            have_memory = True
-
-        # --- MDE generations (mde_optimise)
-        best = 0
-        for _g in range(G_max):
-            if need_order:
-                best = rank_secondary(J, viol, feas, NP, ranking, w1, w2, eta, sec)
-            distinct_indices(rng, NP, n_idx, R)
-            mutate(mut, X, R, best, feas, sec, Fs, Ks, V)
-            if cross == CROSS_BIN:
-                binomial_mask(rng, NP, D, CR, M)
-                crossover(M, V, X, cX)
-            elif cross == CROSS_EXP:
-                exponential_mask(rng, NP, D, CR, M)
-                crossover(M, V, X, cX)
-            else:
-                cX[:] = V
-            repair(cX, lower, upper, bounds_mode, rng)
-            evaluate_window(cX, NP, x_start, u_win, x_meas, wq, dt, yc, x2_prev, pt_c, p_prev, use_pprev,
-                            alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure,
-                            scale, u_over_window, xw, x2pw, ptw, cJ, cG, cv, cf)
-            n_eval += NP
-            child_survives(rng, J, viol, feas, cJ, cv, cf, tie_rule, survival, take)
-            merge(take, X, J, G, viol, feas, cX, cJ, cG, cv, cf)
-            if memory_on:
-                aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
-
-        # --- decision and the window's record
-        n_feas = 0
-        for i in range(NP):
-            if feas[i]:
-                n_feas += 1
-        use_archive = memory_on and na > 0
-        if use_archive and set_archive:
-            ones = np.ones(na, np.bool_)
-            kc = choose(aJ, np.zeros(na), ones, na, rule, w1, w2, eta)
-            chosen = aX[kc].copy()
-            cj0, cj1 = aJ[kc, 0], aJ[kc, 1]
-            c_feas = True
-        else:
-            kc = choose(J, viol, feas, NP, rule, w1, w2, eta)
-            chosen = X[kc].copy()
-            cj0, cj1 = J[kc, 0], J[kc, 1]
-            c_feas = feas[kc]
-        if use_archive:
-            front_X = aX[:na].copy()
-            front_J = aJ[:na].copy()
-        else:
-            front_mask(J, feas, NP, fmask)
-            nfront = 0
-            for i in range(NP):
-                if fmask[i]:
-                    nfront += 1
-            front_X = np.empty((nfront, D))
-            front_J = np.empty((nfront, 2))
-            t = 0
-            for i in range(NP):
-                if fmask[i]:
-                    front_X[t] = X[i]
-                    front_J[t] = J[i]
-                    t += 1
         iw = k - nw
         win[0, iw] = cj0
         win[1, iw] = cj1
@@ -935,20 +1050,17 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
         win[4, iw] = 1.0 if c_feas else 0.0
         p_raw[k + 1] = chosen
         if use_filter:
-            if fkind == FILT_EMA:
-                for j in range(6):
-                    p_applied[k + 1, j] = alpha * chosen[j] + (1.0 - alpha) * prev_applied[j]
-            else:
-                for j in range(6):
-                    p_applied[k + 1, j] = alpha * chosen[j] + (1.0 - alpha) * prev_raw[j]
+            for j in range(6):
+                p_applied[k + 1, j] = eq28_filter(alpha, chosen[j], p_prev[j])
         else:
             p_applied[k + 1] = chosen
         filter_started = True
 
-        # --- the control actually applied, eq. (2) with p_applied
+        # the control actually applied, DC eq. 2 with p_applied
         pa = p_applied[k + 1]
-        u[k + 1] = control_u(pa[0], pa[1], pa[2], pa[3], pa[4], pa[5], yc[1], yc[2], x2_prev, pt_c, acc_mode, dt,
-                             kp, kd, w_ref, sign)
+        yc = y[end]
+        u[k + 1] = control_u(pa[0], pa[1], pa[2], pa[3], pa[4], pa[5], yc[1], yc[2], y[end - 1, 1], p_true[end],
+                             acc_mode, dt, kp, kd, w_ref, sign)
         if not np.isfinite(u[k + 1]):
             diverged = True
             break

@@ -1,4 +1,4 @@
-"""The nine mutation/crossover operators of eq. (26), looked up by name.
+"""The nine mutation/crossover operators of DC eq. 26, looked up by name.
 
 Each operator is a small vectorised function over the ``(NP, D)`` population. Random
 choices (distinct indices, crossover masks) are drawn separately so that the algebra can be
@@ -14,7 +14,15 @@ from typing import Callable
 
 import numpy as np
 
-CROSSOVERS = ("bin", "exp", "none")
+from motorde.core.choices import choices
+
+# The option lists of this module; a value's position is its code in the numba kernel
+# (``kernels.dc_kernels.MUT_*``, ``CROSS_*``, ``BH_*``).
+MUTATIONS = choices("Mutations", "rand_1 best_1 current_to_rand_1 current_to_best_1 rand_2_dir")
+CROSSOVERS = choices("Crossovers", "bin exp none")
+BOUNDS_HANDLING = choices("BoundsHandling", "constraint clip reflect resample")
+# Attraction vector of current-to-rand/1/bin (reading note 10): x_r3, or x_best as typeset in DC eq. 26
+CTR_BIN_BASES = choices("CtrBinBases", "r3 best")
 
 
 def distinct_indices(n_pop: int, k: int, rng: np.random.Generator) -> np.ndarray:
@@ -78,39 +86,58 @@ def _rand_2_dir(X, R, best, order, F, K):
     return X[w1] + 0.5 * F * (X[w1] - X[w2] + X[w3] - X[w4])
 
 
+_MUTATE: dict[str, Callable] = {
+    MUTATIONS.rand_1: _rand_1,
+    MUTATIONS.best_1: _best_1,
+    MUTATIONS.current_to_rand_1: _current_to_rand_1,
+    MUTATIONS.current_to_best_1: _current_to_best_1,
+    MUTATIONS.rand_2_dir: _rand_2_dir,
+}
+
+
 @dataclass(frozen=True)
 class Variant:
-    """A DE variant: how many random indices it draws, its mutation and its crossover."""
+    """A DE variant: how many random indices it draws, its mutation and its crossover.
+
+    mutation: one of MUTATIONS (the public name compiled code dispatches on); crossover: one
+    of CROSSOVERS.
+    """
 
     name: str
     n_indices: int
-    mutate: Callable
+    mutation: str
     crossover: str
     uses_best: bool
     uses_K: bool
     uses_order: bool = False
 
+    @property
+    def mutate(self) -> Callable:
+        """The mutation ``(X, R, best, order, F, K) -> V`` (all (NP, D))."""
+        return _MUTATE[self.mutation]
 
+
+_M, _C = MUTATIONS, CROSSOVERS
 VARIANTS: dict[str, Variant] = {
-    "rand/1/bin": Variant("rand/1/bin", 3, _rand_1, "bin", False, False),
-    "best/1/bin": Variant("best/1/bin", 2, _best_1, "bin", True, False),
-    "rand/1/exp": Variant("rand/1/exp", 3, _rand_1, "exp", False, False),
-    "best/1/exp": Variant("best/1/exp", 2, _best_1, "exp", True, False),
-    "current-to-best/1/bin": Variant("current-to-best/1/bin", 2, _current_to_best_1, "bin", True, True),
-    "current-to-rand/1/bin": Variant("current-to-rand/1/bin", 3, _current_to_rand_1, "bin", False, True),
-    "current-to-best/1": Variant("current-to-best/1", 2, _current_to_best_1, "none", True, True),
-    "current-to-rand/1": Variant("current-to-rand/1", 3, _current_to_rand_1, "none", False, True),
-    "rand/2/dir": Variant("rand/2/dir", 4, _rand_2_dir, "none", False, False, uses_order=True),
+    "rand/1/bin": Variant("rand/1/bin", 3, _M.rand_1, _C.bin, False, False),
+    "best/1/bin": Variant("best/1/bin", 2, _M.best_1, _C.bin, True, False),
+    "rand/1/exp": Variant("rand/1/exp", 3, _M.rand_1, _C.exp, False, False),
+    "best/1/exp": Variant("best/1/exp", 2, _M.best_1, _C.exp, True, False),
+    "current-to-best/1/bin": Variant("current-to-best/1/bin", 2, _M.current_to_best_1, _C.bin, True, True),
+    "current-to-rand/1/bin": Variant("current-to-rand/1/bin", 3, _M.current_to_rand_1, _C.bin, False, True),
+    "current-to-best/1": Variant("current-to-best/1", 2, _M.current_to_best_1, _C.none, True, True),
+    "current-to-rand/1": Variant("current-to-rand/1", 3, _M.current_to_rand_1, _C.none, False, True),
+    "rand/2/dir": Variant("rand/2/dir", 4, _M.rand_2_dir, _C.none, False, False, uses_order=True),
 }
 
-# Eq. (26) typesets current-to-rand/1/bin with x_best (reading note 10); "printed" keeps it.
-_PRINTED_CTR_BIN = Variant("current-to-rand/1/bin", 2, _current_to_best_1, "bin", True, True)
+# DC eq. 26 typesets current-to-rand/1/bin with x_best (reading note 10); "printed" keeps it.
+_PRINTED_CTR_BIN = Variant("current-to-rand/1/bin", 2, _M.current_to_best_1, _C.bin, True, True)
 
 
-def get_variant(name: str, current_to_rand_bin_base: str = "r3") -> Variant:
+def get_variant(name: str, current_to_rand_bin_base: str = CTR_BIN_BASES.r3) -> Variant:
     if name not in VARIANTS:
         raise ValueError(f"unknown DE variant {name!r}: allowed {', '.join(VARIANTS)}")
-    if name == "current-to-rand/1/bin" and current_to_rand_bin_base == "best":
+    if name == "current-to-rand/1/bin" and current_to_rand_bin_base == CTR_BIN_BASES.best:
         return _PRINTED_CTR_BIN
     return VARIANTS[name]
 
@@ -130,14 +157,11 @@ def trial_vectors(variant: Variant, X: np.ndarray, order: np.ndarray, F: float, 
     R = distinct_indices(n_pop, variant.n_indices, rng)
     best = X[int(np.argmin(order))]
     V = variant.mutate(X, R, best, order, F, K)
-    if variant.crossover == "bin":
+    if variant.crossover == CROSSOVERS.bin:
         return np.where(binomial_mask(n_pop, dim, CR, rng), V, X)
-    if variant.crossover == "exp":
+    if variant.crossover == CROSSOVERS.exp:
         return np.where(exponential_mask(n_pop, dim, CR, rng), V, X)
     return V
-
-
-BOUNDS_HANDLING = ("constraint", "clip", "reflect", "resample")
 
 
 def repair(U: np.ndarray, lower: np.ndarray, upper: np.ndarray, mode: str,
@@ -149,16 +173,16 @@ def repair(U: np.ndarray, lower: np.ndarray, upper: np.ndarray, mode: str,
     clip: project onto the box. reflect: mirror once about the violated bound, then clip.
     resample: redraw violated components uniformly in the box.
     """
-    if mode == "constraint":
+    if mode == BOUNDS_HANDLING.constraint:
         return U
-    if mode == "clip":
+    if mode == BOUNDS_HANDLING.clip:
         return np.clip(U, lower, upper)
-    if mode == "reflect":
+    if mode == BOUNDS_HANDLING.reflect:
         R = np.where(U < lower, 2 * lower - U, U)
         R = np.where(R > upper, 2 * upper - R, R)
         return np.clip(R, lower, upper)
-    if mode == "resample":
+    if mode == BOUNDS_HANDLING.resample:
         fresh = lower + rng.random(U.shape) * (upper - lower)
         out = (U < lower) | (U > upper)
         return np.where(out, fresh, U)
-    raise ValueError(f"bounds handling {mode!r}: allowed {BOUNDS_HANDLING}")
+    raise ValueError(f"bounds handling {mode!r}: allowed {', '.join(BOUNDS_HANDLING)}")

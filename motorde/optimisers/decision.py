@@ -3,7 +3,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from motorde.core.choices import choices
 from motorde.core.problem import Population
+
+# optimiser.ranking (reading note 10) and decision.rule; positions are the numba kernel's codes
+RANKINGS = choices("Rankings", "lp j1")
+DECISION_RULES = choices("DecisionRules", "lp min_j1")
 
 
 def lp_distance(J: np.ndarray, weights: np.ndarray, eta: float, J_star: np.ndarray | None = None,
@@ -39,14 +44,14 @@ def ranking_key(pop: Population, mode: str, weights: np.ndarray, eta: float) -> 
 
     lp: L_p of eq. (27) normalised over the feasible members; j1: the modelled error J1.
     """
-    if mode == "j1":
+    if mode == RANKINGS.j1:
         return pop.J[:, 0].copy()
-    if mode == "lp":
+    if mode == RANKINGS.lp:
         key = np.full(len(pop), np.inf)
         if pop.feasible.any():
             key[pop.feasible] = lp_distance(pop.J[pop.feasible], weights, eta)
         return key
-    raise ValueError(f"ranking {mode!r}: allowed ('lp', 'j1')")
+    raise ValueError(f"ranking {mode!r}: allowed {', '.join(RANKINGS)}")
 
 
 def rank_positions(pop: Population, mode: str, weights: np.ndarray, eta: float) -> np.ndarray:
@@ -69,13 +74,13 @@ def choose(pop: Population, rule: str, weights: np.ndarray, eta: float,
         raise ValueError("cannot choose from an empty set")
     if not pop.feasible.any():
         return int(np.lexsort((pop.J[:, 0], pop.violation))[0])
-    if rule == "min_j1":
+    if rule == DECISION_RULES.min_j1:
         key = pop.J[:, 0]
-    elif rule == "lp":
+    elif rule == DECISION_RULES.lp:
         ref = pop if nadir_from is None or not nadir_from.feasible.any() else nadir_from
         J_max = ref.J[ref.feasible].max(axis=0)
         key = np.full(len(pop), np.inf)
         key[pop.feasible] = lp_distance(pop.J[pop.feasible], weights, eta, J_max=J_max)
     else:
-        raise ValueError(f"decision rule {rule!r}: allowed ('lp', 'min_j1')")
+        raise ValueError(f"decision rule {rule!r}: allowed {', '.join(DECISION_RULES)}")
     return int(constrained_order(pop, key)[0])

@@ -1,4 +1,4 @@
-"""Permanent-magnet DC motor, eq. (1) of Villarreal-Cervantes et al., IEEE Access 2017.
+"""Permanent-magnet DC motor of Villarreal-Cervantes et al., IEEE Access 2017 (DC eq. 1).
 
 State x = [q_m, dq_m/dt, i_a] (rad, rad/s, A); input u = V_in (V).
 Parameter vector p = [b0/J0, km/J0, ke/La, Ra/La, 1/La, tauL/J0] (the paper's p1..p6).
@@ -69,7 +69,7 @@ def nominal_parameters() -> np.ndarray:
 
 
 def rhs(t: float, x: np.ndarray, u: np.ndarray | float, params: np.ndarray) -> np.ndarray:
-    """Eq. (1). ``x``: (..., 3), ``u``: (...) or scalar, ``params``: (..., 6). Returns (..., 3)."""
+    """DC eq. 1. ``x``: (..., 3), ``u``: (...) or scalar, ``params``: (..., 6). Returns (..., 3)."""
     x = np.asarray(x, dtype=float)
     p = np.asarray(params, dtype=float)
     dx = np.empty(np.broadcast_shapes(x.shape, p.shape[:-1] + (3,)))
@@ -80,5 +80,5 @@ def rhs(t: float, x: np.ndarray, u: np.ndarray | float, params: np.ndarray) -> n
 
 
 def euler_step(x: np.ndarray, u: np.ndarray | float, params: np.ndarray, dt: float) -> np.ndarray:
-    """One explicit Euler step of eq. (1), as Algorithm 1 line 3."""
+    """One explicit Euler step of DC eq. 1, as Algorithm 1 line 3."""
     return x + rhs(0.0, x, u, params) * dt

@@ -1,19 +1,19 @@
 """The on-line window problem of the DC-motor paper (Section II.C-E).
 
 At each control step the controller parameters p_bar are re-estimated on the last
-``n = dw / dt`` samples: the estimated model (eq. 1 with p_bar, "estimated dynamics",
+``n = dw / dt`` samples: the estimated model (DC eq. 1 with p_bar, "estimated dynamics",
 Definition 2) starts from the *measured* state at the window start and is driven by the
 *recorded* inputs, both integrated by explicit Euler like the plant (Algorithm 1 line 13).
 
-Objectives (eq. 3), with e_bar = x - x_bar (3 states):
+Objectives (DC eq. 3), with e_bar = x - x_bar (3 states):
     J1 = integral of e_bar^T e_bar dt                         (modelled error)
     J2 = integral of (dJ1/dp_bar)^T (dJ1/dp_bar) dt            (its sensitivity)
-    dJ1/dp_bar_i = -2 sum_j e_bar_j s^i_j                      (eq. 4, instantaneous)
-The state sensitivities s^i_j = d x_bar_j / d p_bar_i follow eqs. (7)-(12), zero initial
+    dJ1/dp_bar_i = -2 sum_j e_bar_j s^i_j                      (DC eq. 4, instantaneous)
+The state sensitivities s^i_j = d x_bar_j / d p_bar_i follow DC eqs. 7-12, zero initial
 conditions, integrated by the same Euler map, so they are the exact derivatives of the
 discretised model.
 
-Constraints (eqs. 15-18): g1 = u - u_max, g2 = u_min - u for the control the candidate
+Constraints (DC eqs. 15-18): g1 = u - u_max, g2 = u_min - u for the control the candidate
 would produce at the next step, g3 = p_bar - p_max, g4 = p_min - p_bar.
 """
 from __future__ import annotations
@@ -22,12 +22,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from motorde.controllers.inverse_dynamics import acceleration_estimate, control
-from motorde.core.problem import Evaluation
+from motorde.controllers.inverse_dynamics import ACCELERATION_ESTIMATES, acceleration_estimate, control
+from motorde.controllers.parameter_filter import eq28_filter
+from motorde.core.choices import choices
+from motorde.core.problem import VIOLATION_MEASURES, Evaluation
 
-QUADRATURES = ("rectangle", "trapezoid")
-# how DCWindowProblem.evaluate computes J and G: the numpy reference or the compiled kernel
-ENGINES = ("numpy", "numba")
+# window.quadrature (reading note 9)
+QUADRATURES = choices("Quadratures", "rectangle trapezoid")
+# optimiser.engine: how the closed loop runs and DCWindowProblem.evaluate computes J and G, the
+# compiled kernels or the numpy reference
+ENGINES = choices("Engines", "numba numpy")
 N_STATE = 3
 N_PARAM = 6
 
@@ -67,7 +71,7 @@ class ControlContext:
     p1p6_sign: float
     acceleration: str
     dt: float
-    # Reading "g1/g2 hold for every t_n in Omega" (eqs. 15-16): the window's own samples at
+    # Reading "g1/g2 hold for every t_n in Omega" (DC eqs. 15-16): the window's own samples at
     # which the candidate's control is also checked; None checks the next control only.
     x_window: np.ndarray | None = None        # (m, 3) measured states
     x2_prev_window: np.ndarray | None = None  # (m,) the speed one sample before each
@@ -97,12 +101,12 @@ def simulate_window(P: np.ndarray, w: WindowData) -> tuple[np.ndarray, np.ndarra
             ds[:, :, 0] = s[:, :, 1]
             ds[:, :, 1] = -p1[:, None] * s[:, :, 1] + p2[:, None] * s[:, :, 2]
             ds[:, :, 2] = -p3[:, None] * s[:, :, 1] - p4[:, None] * s[:, :, 2]
-            ds[:, 0, 1] -= x[:, 1]   # eq. (7):  d f2 / d p1 = -x2
-            ds[:, 1, 1] += x[:, 2]   # eq. (8):  d f2 / d p2 = +x3
-            ds[:, 2, 2] -= x[:, 1]   # eq. (9):  d f3 / d p3 = -x2
-            ds[:, 3, 2] -= x[:, 2]   # eq. (10): d f3 / d p4 = -x3
-            ds[:, 4, 2] += u         # eq. (11): d f3 / d p5 = +u
-            ds[:, 5, 1] -= 1.0       # eq. (12): d f2 / d p6 = -1
+            ds[:, 0, 1] -= x[:, 1]   # DC eq. 7:  d f2 / d p1 = -x2
+            ds[:, 1, 1] += x[:, 2]   # DC eq. 8:  d f2 / d p2 = +x3
+            ds[:, 2, 2] -= x[:, 1]   # DC eq. 9:  d f3 / d p3 = -x2
+            ds[:, 3, 2] -= x[:, 2]   # DC eq. 10: d f3 / d p4 = -x3
+            ds[:, 4, 2] += u         # DC eq. 11: d f3 / d p5 = +u
+            ds[:, 5, 1] -= 1.0       # DC eq. 12: d f2 / d p6 = -1
             S[:, k + 1] = s + dt * ds
     return xb, S
 
@@ -110,12 +114,12 @@ def simulate_window(P: np.ndarray, w: WindowData) -> tuple[np.ndarray, np.ndarra
 def quadrature_weights(n: int, dt: float, rule: str) -> np.ndarray:
     """Weights (n+1,) over the samples t_m..t_n. e_bar(t_m) = 0 by construction."""
     w = np.full(n + 1, dt)
-    if rule == "rectangle":  # right-endpoint rule: every measured sample counts once
+    if rule == QUADRATURES.rectangle:  # right-endpoint rule: every measured sample counts once
         w[0] = 0.0
-    elif rule == "trapezoid":
+    elif rule == QUADRATURES.trapezoid:
         w[0] = w[-1] = 0.5 * dt
     else:
-        raise ValueError(f"quadrature {rule!r}: allowed {QUADRATURES}")
+        raise ValueError(f"quadrature {rule!r}: allowed {', '.join(QUADRATURES)}")
     return w
 
 
@@ -131,23 +135,22 @@ def window_objectives(P: np.ndarray, w: WindowData, rule: str = "rectangle") -> 
     x_all = np.concatenate([w.x_start[None], w.x_meas])  # (n+1, 3)
     with np.errstate(over="ignore", invalid="ignore"):
         e = x_all[None] - xb                             # (N, n+1, 3)
-        inst_grad = -2.0 * np.einsum("nkij,nkj->nki", S, e)  # (N, n+1, 6), eq. (4)
+        inst_grad = -2.0 * np.einsum("nkij,nkj->nki", S, e)  # (N, n+1, 6), DC eq. 4
         J1 = np.einsum("k,nk->n", weights, (e * e).sum(axis=2))
         J2 = np.einsum("k,nk->n", weights, (inst_grad * inst_grad).sum(axis=2))
         dJ1 = np.einsum("k,nki->ni", weights, inst_grad)
     return np.stack([J1, J2], axis=1), dJ1
 
 
-def filtered(P: np.ndarray, p_prev: np.ndarray | None, alpha: float) -> np.ndarray:
-    """The filter of eq. (28) applied to candidates ``P`` (N, 6) (``p_prev`` None: no filter)."""
-    if p_prev is None:
-        return P
-    return alpha * P + (1.0 - alpha) * p_prev
+def _as_applied(P: np.ndarray, c: ControlContext) -> np.ndarray:
+    """Candidates P (N, 6) as the controller would apply them: after the DC eq. 28 filter
+    (``c.p_prev`` None: unfiltered)."""
+    return P if c.p_prev is None else eq28_filter(P, c.p_prev, c.alpha)
 
 
 def predicted_control(P: np.ndarray, c: ControlContext) -> np.ndarray:
-    """u (N,) that each candidate would apply at the next step, eq. (2)."""
-    Pa = filtered(P, c.p_prev, c.alpha)
+    """u (N,) that each candidate would apply at the next step, DC eq. 2."""
+    Pa = _as_applied(P, c)
     acc = acceleration_estimate(c.acceleration, c.x, Pa, x2_prev=c.x2_prev, dt=c.dt, p_true=c.p_true)
     return control(c.x, Pa, acc, kp=c.kp, kd=c.kd, w_ref=c.w_ref, p1p6_sign=c.p1p6_sign)
 
@@ -158,7 +161,7 @@ def control_range(P: np.ndarray, c: ControlContext) -> tuple[np.ndarray, np.ndar
     u_next = predicted_control(P, c)
     if c.x_window is None:
         return u_next, u_next
-    Pa = filtered(P, c.p_prev, c.alpha)
+    Pa = _as_applied(P, c)
     lo, hi = u_next.copy(), u_next.copy()
     for j in range(c.x_window.shape[0]):  # m = dw / dt samples; the population stays vectorised
         xj = c.x_window[j]
@@ -183,7 +186,7 @@ class DCWindowProblem:
     def __init__(self, window: WindowData, ctx: ControlContext, lower: np.ndarray, upper: np.ndarray,
                  u_min: float, u_max: float, quadrature: str = "rectangle", engine: str = "numpy"):
         if engine not in ENGINES:
-            raise ValueError(f"engine {engine!r}: allowed {ENGINES}")
+            raise ValueError(f"engine {engine!r}: allowed {', '.join(ENGINES)}")
         self.window, self.ctx = window, ctx
         self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
         self.u_min, self.u_max = float(u_min), float(u_max)
@@ -203,8 +206,6 @@ class DCWindowProblem:
         samples", which the kernel ignores when ``u_over_window`` is False.
         """
         if self._kernel_args is None:
-            from motorde.controllers.inverse_dynamics import ACCELERATION_ESTIMATES
-
             w, c = self.window, self.ctx
             f64 = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
             over = c.x_window is not None
@@ -214,7 +215,8 @@ class DCWindowProblem:
                 f64(c.p_prev) if c.p_prev is not None else np.zeros(N_PARAM), c.p_prev is not None,
                 float(c.alpha), float(c.kp), float(c.kd), float(c.w_ref), float(c.p1p6_sign),
                 ACCELERATION_ESTIMATES.index(c.acceleration), self.lower, self.upper, self.u_min, self.u_max,
-                1,  # violation measure code: the kernel's violation is discarded, see evaluate
+                # any measure: the kernel's violation is discarded, see _evaluate_numba
+                VIOLATION_MEASURES.index("magnitude"),
                 f64(self.constraint_scale), over,
                 f64(c.x_window) if over else np.empty((0, N_STATE)),
                 f64(c.x2_prev_window) if over else np.empty(0),
@@ -235,7 +237,7 @@ class DCWindowProblem:
         return Evaluation(J, G)
 
     def evaluate(self, X: np.ndarray) -> Evaluation:
-        if self.engine == "numba":
+        if self.engine == ENGINES.numba:
             self.n_evaluations += X.shape[0]
             return self._evaluate_numba(X)
         J, _ = window_objectives(X, self.window, self.quadrature)

@@ -1,13 +1,15 @@
 """The compiled engine of ``dc_motor.closed_loop`` for algorithm "mde" (``optimiser.engine: numba``).
 
-:func:`fast_closed_loop` maps the resolved config onto the integer/float option codes of
-:mod:`motorde.kernels.dc_kernels`, draws the measurement noise, calls the whole-run kernel and
-builds the same :class:`~motorde.experiments.dc_motor.ClosedLoopResult` (row keys, array names
-and shapes) as the numpy reference.
+:func:`encode_options` maps the resolved config onto the integer/float option codes of
+:mod:`motorde.kernels.dc_kernels`; :func:`fast_closed_loop` draws the measurement noise, calls
+the whole-run kernel and builds the same :class:`~motorde.experiments.dc_result.ClosedLoopResult`
+(row keys, array names and shapes) as the numpy reference, through the same ``summarise_run``.
 
 Every option of ``dc_motor.SCHEMA`` is compiled, ``window.constraint_u_over: window`` (g1/g2 at
 every window sample, ``dc_window.control_range``) included; there is no fallback to numpy inside
-a run. (``dc_motor.closed_loop`` may still route some options to numpy before calling this.)
+a run. A string option reaches the kernel as its position in its option list (:data:`KERNEL_CODED`),
+and the kernel compares it with constants of the same positions (``tests/experiments/
+test_dc_option_codes.py``).
 
 Randomness: the optimiser stream is the run's ``numpy.random.Generator`` (``run_generator(...,
 STREAM_OPTIMISER)``) handed to the kernel, which draws from it in the reference's order and
@@ -23,18 +25,47 @@ import time
 import numpy as np
 
 from motorde.controllers.inverse_dynamics import ACCELERATION_ESTIMATES, P1P6_SIGNS
+from motorde.controllers.parameter_filter import FILTER_INITS, FILTER_KINDS
+from motorde.core.problem import VIOLATION_MEASURES
 from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
+from motorde.experiments.dc_options import CONSTRAINT_U, CONSTRAINT_U_OVER, DECISION_SETS, SEED_PREVIOUS, TIMINGS
+from motorde.experiments.dc_result import ClosedLoopResult, summarise_run
 from motorde.kernels import dc_kernels as K
 from motorde.optimisers import de_variants as dv
+from motorde.optimisers.decision import DECISION_RULES, RANKINGS
 from motorde.optimisers.selection import SURVIVAL, TIE_RULES
 from motorde.plants.dc_motor import true_parameters
 from motorde.problems.dc_window import quadrature_weights
-from motorde.experiments.dc_motor import summarise_run
 
-_MUTATIONS = {dv._rand_1: K.MUT_RAND1, dv._best_1: K.MUT_BEST1, dv._current_to_rand_1: K.MUT_CTR,
-              dv._current_to_best_1: K.MUT_CTB, dv._rand_2_dir: K.MUT_RAND2DIR}
-_CROSSOVERS = {"bin": K.CROSS_BIN, "exp": K.CROSS_EXP, "none": K.CROSS_NONE}
-FILTERS = ("ema", "two_tap", "none")  # same order as dc_motor.FILTERS and K.FILT_*
+# (section, key) of a string option -> (its option list, its slot in iopt, the prefix of the
+# kernel's code constants: value v has code ``K.<prefix><V upper-cased>`` == its position)
+KERNEL_CODED: dict[tuple[str, str], tuple[tuple[str, ...], int, str]] = {
+    ("controller", "timing"): (TIMINGS, K.I_TIMING, "TIMING_"),
+    ("controller", "acceleration"): (ACCELERATION_ESTIMATES, K.I_ACC, "ACC_"),
+    ("window", "constraint_u"): (CONSTRAINT_U, K.I_CONSTRAINT_U, "CU_"),
+    ("window", "constraint_u_over"): (CONSTRAINT_U_OVER, K.I_UOVER, "UOVER_"),
+    ("optimiser", "bounds_handling"): (dv.BOUNDS_HANDLING, K.I_BOUNDS, "BH_"),
+    ("optimiser", "violation_measure"): (VIOLATION_MEASURES, K.I_VIOL, "VM_"),
+    ("optimiser", "ranking"): (RANKINGS, K.I_RANKING, "RANK_"),
+    ("optimiser", "tie_rule"): (TIE_RULES, K.I_TIE, "TIE_"),
+    ("optimiser", "survival"): (SURVIVAL, K.I_SURVIVAL, "SURV_"),
+    ("memory", "seed_previous"): (SEED_PREVIOUS, K.I_SEEDPREV, "SEEDPREV_"),
+    ("decision", "rule"): (DECISION_RULES, K.I_RULE, "RULE_"),
+    ("decision", "set"): (DECISION_SETS, K.I_SET, "SET_"),
+    ("filter", "kind"): (FILTER_KINDS, K.I_FILTER, "FILT_"),
+    ("filter", "init"): (FILTER_INITS, K.I_FINIT, "FINIT_"),
+}
+# the string options that are not a kernel code, and what they become instead
+ENCODED_IN_PYTHON = {
+    ("controller", "p1p6_sign"): "the float F_SIGN (P1P6_SIGNS)",
+    ("window", "quadrature"): "the quadrature weights wq passed to the kernel",
+    ("optimiser", "current_to_rand_bin_base"): "the variant's mutation (get_variant)",
+    ("optimiser", "engine"): "the choice of this engine (dc_motor.closed_loop)",
+}
+# Variant codes: value v of MUTATIONS / CROSSOVERS has code K.MUT_<V> / K.CROSS_<V>.
+VARIANT_CODED = {"mutation": (dv.MUTATIONS, K.I_MUT, "MUT_"), "crossover": (dv.CROSSOVERS, K.I_CROSS, "CROSS_")}
+# configs resolved before the key existed: the reference then checks the next control only
+_ABSENT_MEANS = {("window", "constraint_u_over"): CONSTRAINT_U_OVER.next}
 
 
 def encode_options(cfg: dict, variant: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -44,33 +75,22 @@ def encode_options(cfg: dict, variant: dict) -> tuple[np.ndarray, np.ndarray]:
     dt = pl["dt"]
     var = dv.get_variant(variant["name"], o["current_to_rand_bin_base"])
     iopt = np.zeros(K.N_IOPT, np.int64)
+    for (section, key), (values, slot, _) in KERNEL_CODED.items():
+        given = cfg[section].get(key, _ABSENT_MEANS[section, key]) if (section, key) in _ABSENT_MEANS \
+            else cfg[section][key]
+        iopt[slot] = values.index(given)
+    for attr, (values, slot, _) in VARIANT_CODED.items():
+        iopt[slot] = values.index(getattr(var, attr))
     iopt[K.I_NP] = o["NP"]
     iopt[K.I_GMAX] = o["G_max"]
     iopt[K.I_NW] = int(round(wn["dw"] / dt))
     iopt[K.I_N] = int(round(pl["t_final"] / dt))
-    iopt[K.I_TIMING] = ("current", "delayed").index(ct["timing"])
-    iopt[K.I_ACC] = ACCELERATION_ESTIMATES.index(ct["acceleration"])
     iopt[K.I_CLIPU] = int(bool(pl["clip_u"]))
-    iopt[K.I_CONSTRAINT_U] = ("applied", "raw").index(wn["constraint_u"])
-    iopt[K.I_BOUNDS] = dv.BOUNDS_HANDLING.index(o["bounds_handling"])
-    iopt[K.I_VIOL] = ("count", "magnitude").index(o["violation_measure"])
-    iopt[K.I_RANKING] = ("lp", "j1").index(o["ranking"])
-    iopt[K.I_TIE] = TIE_RULES.index(o["tie_rule"])
-    iopt[K.I_SURVIVAL] = SURVIVAL.index(o["survival"])
-    iopt[K.I_MUT] = _MUTATIONS[var.mutate]
-    iopt[K.I_CROSS] = _CROSSOVERS[var.crossover]
     iopt[K.I_NIDX] = var.n_indices
     iopt[K.I_NEED_ORDER] = int(var.uses_best or var.uses_order)
     iopt[K.I_MEM] = int(bool(mm["enabled"]))
     iopt[K.I_REEVAL] = int(bool(mm["reevaluate"]))
     iopt[K.I_NSEEDMAX] = int(np.floor(mm["seed_fraction"] * o["NP"]))
-    iopt[K.I_SEEDPREV] = ("filtered", "raw").index(mm["seed_previous"])
-    iopt[K.I_RULE] = ("lp", "min_j1").index(dc["rule"])
-    iopt[K.I_SET] = ("archive", "population").index(dc["set"])
-    iopt[K.I_FILTER] = FILTERS.index(fl["kind"])
-    iopt[K.I_FINIT] = ("first", "zero").index(fl["init"])
-    # absent in configs resolved before the key existed: the reference then checks "next" only
-    iopt[K.I_UOVER] = ("next", "window").index(wn.get("constraint_u_over", "next"))
     if o["NP"] < var.n_indices + 1:  # the reference raises in distinct_indices
         raise ValueError(f"need NP >= {var.n_indices + 1} for {var.n_indices} distinct indices, "
                          f"got NP = {o['NP']}")
@@ -93,7 +113,8 @@ def encode_options(cfg: dict, variant: dict) -> tuple[np.ndarray, np.ndarray]:
     return iopt, fopt
 
 
-def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base_seed: int):
+def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
+                     base_seed: int) -> ClosedLoopResult:
     """``dc_motor.closed_loop`` for algorithm "mde", the whole loop in one compiled call.
 
     Same signature and the same ``ClosedLoopResult(row, arrays)`` as the reference.
