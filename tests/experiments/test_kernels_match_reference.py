@@ -1,11 +1,12 @@
 """The numba kernels of ``motorde.kernels`` against the numpy reference, kernel by kernel.
 
 Bit-for-bit (``np.array_equal``) wherever the kernel performs the same floating-point operations
-in the same order; J1/J2 use a relative tolerance of 1e-12 because the reference sums over the
+in the same order; J1/J2 use the relative tolerance J_RTOL because the reference sums over the
 window's time steps with ``np.einsum``, whose internal (SIMD) accumulation order differs from the
 kernel's sequential sum by a few ulps. Random draws: the kernel and the reference get
 Generators with the same seed, so "same coin draws / same indices" means same stream.
-Whole runs: a shortened horizon keeps the numpy engine affordable.
+Whole runs: a shortened horizon keeps the numpy engine affordable. Every data set comes from a
+fixed seed, so a failure reproduces.
 """
 from __future__ import annotations
 
@@ -19,18 +20,23 @@ from motorde.core.problem import Population, violation
 from motorde.experiments import dc_motor as dm
 from motorde.experiments.schema import resolve
 from motorde.kernels import dc_kernels as K
-from motorde.kernels.fast_loop import encode_options, fast_closed_loop
+from motorde.experiments.dc_motor_fast import fast_closed_loop
 from motorde.optimisers import de_variants as dv
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.decision import choose, lp_distance, rank_positions
 from motorde.optimisers.selection import SURVIVAL, TIE_RULES, child_survives
-from motorde.plants.dc_motor import nominal_parameters
-from motorde.problems.dc_window import ControlContext, DCWindowProblem, WindowData
+from motorde.plants.dc_motor import euler_step, nominal_parameters, true_parameters
+from motorde.problems.dc_window import QUADRATURES, ControlContext, DCWindowProblem, WindowData
 
 LOWER = np.array([0.0, 0.0, 0.0, 0.0, 0.0, -150.0])
 UPPER = np.array([2.0, 1200.0, 5.0, 100.0, 10.0, 150.0])
 U_MIN, U_MAX = 0.0, 36.0
 CTR = {"name": "current-to-rand/1", "F": 0.5, "K": 0.4}
+NW = 10  # samples per window (dw / dt with the defaults)
+# J1 and J2 are sums of NW + 1 non-negative terms that both engines compute identically, summed
+# in a different order: two orders of such a sum differ by at most 2 NW unit roundoffs relative
+# (2 NW * 2**-53 = 2.2e-15), doubled in case einsum fuses multiply and add. Observed: 4.4e-16.
+J_RTOL = 4 * NW * 2.0**-53
 
 
 # --- window objectives, constraints, violation ------------------------------------------
@@ -60,7 +66,8 @@ def _window_case(seed: int, n: int = 10):
 @pytest.mark.parametrize("use_filter", [False, True])
 @pytest.mark.parametrize("u_over", ["next", "window"])
 def test_window_objectives_constraints_violation(acc, quadrature, use_filter, u_over):
-    window, P, xc, x2_prev, p_true, p_prev = _window_case(hash((acc, quadrature, use_filter)) % 1000)
+    seed = 100 + 4 * ACCELERATION_ESTIMATES.index(acc) + 2 * QUADRATURES.index(quadrature) + int(use_filter)
+    window, P, xc, x2_prev, p_true, p_prev = _window_case(seed)
     ctx = ControlContext(x=xc, x2_prev=x2_prev, p_true=p_true, p_prev=p_prev if use_filter else None,
                          alpha=0.5, kp=34524.0, kd=368.0, w_ref=52.35, p1p6_sign=-1.0, acceleration=acc,
                          dt=window.dt)
@@ -89,7 +96,7 @@ def test_window_objectives_constraints_violation(acc, quadrature, use_filter, u_
         ref_v = violation(ev.G, problem.constraint_groups, measure, problem.constraint_scale, ev.J)
         finite = np.isfinite(ev.J)
         assert np.array_equal(finite, np.isfinite(J))
-        np.testing.assert_allclose(J[finite], ev.J[finite], rtol=1e-12, atol=0.0)
+        np.testing.assert_allclose(J[finite], ev.J[finite], rtol=J_RTOL, atol=0.0)
         assert np.array_equal(G, ev.G, equal_nan=True)
         assert np.array_equal(v, ref_v)
         assert np.array_equal(f, ref_v == 0.0)
@@ -130,13 +137,39 @@ def test_operators_bit_for_bit(name):
     R4 = np.zeros((NP, 4), np.int64)
     R4[:, :var.n_indices] = R
     V = np.empty((NP, 6))
-    from motorde.kernels.fast_loop import _MUTATIONS
-    K.mutate(_MUTATIONS[var.mutate], pop.X, R4, kb, pop.feasible, sec, 0.7, 0.4, V)
+    K.mutate(getattr(K, "MUT_" + var.mutation.upper()), pop.X, R4, kb, pop.feasible, sec, 0.7, 0.4, V)
     assert np.array_equal(V, V_ref)
     if var.crossover != "none":
         U = np.empty((NP, 6))
         K.crossover(mask, V, pop.X, U)
         assert np.array_equal(U, U_ref)
+
+
+@pytest.mark.parametrize("name", list(dv.VARIANTS))
+def test_trial_vectors_same_stream(name):
+    var = dv.get_variant(name)
+    pop = _population(14)
+    NP = len(pop)
+    order = rank_positions(pop, "lp", np.array([0.8, 0.2]), 2.0)
+    g1, g2 = np.random.default_rng(15), np.random.default_rng(15)
+    ref = dv.trial_vectors(var, pop.X, order, 0.7, 0.4, 0.8, g2)
+    sec = np.zeros(NP)
+    best = K.rank_secondary(pop.J, pop.violation, pop.feasible, NP, K.RANK_LP, 0.8, 0.2, 2.0, sec)
+    R, V, M, U = np.zeros((NP, 4), np.int64), np.empty((NP, 6)), np.empty((NP, 6), bool), np.empty((NP, 6))
+    K.trial_vectors(g1, getattr(K, "MUT_" + var.mutation.upper()), getattr(K, "CROSS_" + var.crossover.upper()),
+                    var.n_indices, pop.X, best, pop.feasible, sec, 0.7, 0.4, 0.8, R, V, M, U)
+    assert np.array_equal(U, ref)
+    assert g1.random() == g2.random()
+
+
+def test_plant_step_bit_for_bit():
+    r = np.random.default_rng(16)
+    x = np.empty((2, 3))
+    for k in range(20):
+        x[0] = r.normal(0.0, 30.0, 3)
+        u, p = r.uniform(0.0, 36.0), true_parameters(r.uniform(0.0, 3.0))
+        K.plant_step(x, 0, u, p, 0.005)
+        assert np.array_equal(x[1], euler_step(x[0], u, p, 0.005))
 
 
 @pytest.mark.parametrize("mode", ["lp", "j1"])
@@ -308,18 +341,27 @@ def test_full_default_run_is_stable(seed):
     assert res.row["mean_abs_error"] < 5.0 and res.row["u_violations"] == 0
 
 
-def test_short_horizon_error_close_to_numpy_engine():
+def _result_columns(row: dict) -> dict:
+    return {k: v for k, v in row.items() if k != "wall_seconds"}
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_short_horizon_rows_identical_to_numpy_engine(seed):
+    # The engines draw the same random numbers and do the same arithmetic on the states, the
+    # controls and the filter; only J1/J2 are summed in another order (J_RTOL). A J reaches the
+    # trajectory only through comparisons, so the rows are identical unless two candidates tie
+    # to within a few ulps, which these fixed seeds do not hit. A failure here: check the
+    # windows' J1 for such a near-tie before suspecting the kernel.
     cfg = _cfg(plant={"t_final": 0.6})
-    fast = [_run(cfg, s).row["mean_abs_error"] for s in range(3)]
-    ref = [_run(cfg, s, "numpy").row["mean_abs_error"] for s in range(3)]
-    assert np.isfinite(fast).all() and np.isfinite(ref).all()
-    ratio = np.mean(fast) / np.mean(ref)
-    assert 1 / 1.5 <= ratio <= 1.5, (fast, ref)
+    fast, ref = _run(cfg, seed), _run(cfg, seed, "numpy")
+    assert np.isfinite(fast.row["mean_abs_error"])
+    assert _result_columns(fast.row) == _result_columns(ref.row)
 
 
 # Every option of SCHEMA on a tiny run (NP 8, G_max 6, 12 windows): the random streams are the
-# same, so the engines agree to J1/J2's last-bit differences unless a comparison flips, which these
-# fixed seeds do not hit. A wiring mistake in any option shows up as a gross difference.
+# same, so the engines agree bit for bit except J1/J2's summation order (J_RTOL), unless a
+# comparison flips, which these fixed seeds do not hit. A wiring mistake in any option shows up
+# as a difference.
 OPTION_CASES = [
     {},
     {"controller": {"timing": "delayed"}},
@@ -363,20 +405,9 @@ def test_tiny_runs_agree_for_every_option(case):
     # the kernel is called directly: dc_motor.closed_loop may route some options to numpy
     fast = fast_closed_loop(cfg, "mde", variant, 3, 2017)
     ref = _run(cfg, 3, "numpy", variant=variant)
-    for key in ("x", "u", "p_raw", "p_applied", "window_n_front", "window_n_feasible", "front_X"):
-        np.testing.assert_allclose(fast.arrays[key], ref.arrays[key], rtol=1e-9, atol=1e-12, err_msg=key)
-    np.testing.assert_allclose(fast.arrays["window_J1"], ref.arrays["window_J1"], rtol=1e-9)
-    assert fast.row["n_evaluations"] == ref.row["n_evaluations"]
-
-
-def test_encode_options_covers_every_schema_choice():
-    # every string option of SCHEMA must reach the kernel: a new choice added to the schema
-    # without a kernel code fails here instead of silently running the default
-    cfg = _cfg()
-    for section, fields in dm.SCHEMA.items():
-        for key, field in fields.items():
-            if getattr(field, "choices", None) and key != "engine":
-                for choice in field.choices:
-                    c = copy.deepcopy(cfg)
-                    c[section][key] = choice
-                    encode_options(c, CTR)
+    for key in ("x", "y", "u", "p_raw", "p_applied", "window_n_front", "window_n_feasible",
+                "window_chosen_feasible", "front_X"):
+        assert np.array_equal(fast.arrays[key], ref.arrays[key], equal_nan=True), key
+    for key in ("window_J1", "window_J2", "front_J"):
+        np.testing.assert_allclose(fast.arrays[key], ref.arrays[key], rtol=J_RTOL, atol=0.0, err_msg=key)
+    assert _result_columns(fast.row) == _result_columns(ref.row)
