@@ -26,19 +26,10 @@ KERNELS = "motorde.kernels"
 # which every layer may read, so it ranks as core apart from this one edge.
 ALLOWED = {("motorde", "motorde.experiments.runner")}
 
-# Known edges that the arch-engine branch removes (kernels/fast_loop.py moves to experiments/;
-# summarise_run moves to a module both engines import). They are the only violations left on
-# this branch. The lead empties this set after merging arch-engine; the test fails while an
-# edge listed here no longer exists, so the list cannot outlive the fault it excuses.
-PENDING = {
-    ("motorde.kernels.fast_loop", "motorde.controllers.inverse_dynamics"),
-    ("motorde.kernels.fast_loop", "motorde.core.seeding"),
-    ("motorde.kernels.fast_loop", "motorde.optimisers.de_variants"),
-    ("motorde.kernels.fast_loop", "motorde.optimisers.selection"),
-    ("motorde.kernels.fast_loop", "motorde.plants.dc_motor"),
-    ("motorde.kernels.fast_loop", "motorde.problems.dc_window"),
-    ("motorde.kernels.fast_loop", "motorde.experiments.dc_motor"),
-}
+# Known violations still to be removed, each with its reason. Empty: the last ones (the old
+# kernels/fast_loop.py) went when the config-to-kernel translation moved to experiments/. The test
+# fails while an edge listed here no longer exists, so the list cannot outlive the fault it excuses.
+PENDING: set[tuple[str, str]] = set()
 
 
 def modules() -> dict[str, Path]:
