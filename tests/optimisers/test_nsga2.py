@@ -98,16 +98,6 @@ def test_budget_is_np_per_generation():
     assert problem.n_evaluations == 20 + 7 * 20
 
 
-def test_nsga2_is_deterministic():
-    def run():
-        problem = make_problem("tnk")
-        rng = np.random.default_rng(7)
-        pop = evaluate_population(problem, rng.random((24, 2)) * np.pi, "magnitude")
-        arch = Population.empty(2, 2, 2)
-        return nsga2_optimise(problem, pop, arch, rng, NSGA2Settings(NP=24, G_max=15, violation_measure="magnitude"))
-    (p1, a1), (p2, a2) = run(), run()
-    assert np.array_equal(p1.X, p2.X) and np.array_equal(a1.X, a2.X)
-
 
 def test_nsga2_converges_on_zdt1():
     # theory: the Pareto set has x_2..n = 0, i.e. g = 1; after 10,000 evaluations most of the

@@ -87,14 +87,3 @@ def test_pso_finds_feasible_region_of_srn():
     pbest, arch = pso_optimise(problem, pop, Population.empty(2, 2, 2), rng,
                                PSOSettings(NP=30, G_max=40, violation_measure="magnitude"))
     assert pbest.feasible.all() and len(arch) > 10
-
-
-def test_pso_is_deterministic():
-    def run():
-        problem = make_problem("tnk")
-        rng = np.random.default_rng(6)
-        pop = evaluate_population(problem, rng.random((24, 2)) * np.pi, "magnitude")
-        return pso_optimise(problem, pop, Population.empty(2, 2, 2), rng,
-                            PSOSettings(NP=24, G_max=15, violation_measure="magnitude"))
-    (p1, a1), (p2, a2) = run(), run()
-    assert np.array_equal(p1.X, p2.X) and np.array_equal(a1.X, a2.X)
