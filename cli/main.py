@@ -41,6 +41,10 @@ def run(
     backend: Optional[str] = typer.Option(None, "--backend", help="joblib backend: loky, threading, sequential, dask."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (backend dask)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    reading: Optional[List[str]] = typer.Option(None, "--reading", help="Reading overlay: a name under "
+                                                "configs/readings/ or a path (repeatable, applied in order)."),
+    set_: Optional[List[str]] = typer.Option(None, "--set", help="Override a key: dotted.key=value, value "
+                                             "parsed as YAML (repeatable; applied after --reading)."),
 ) -> None:
     """Run every (sweep point, algorithm, variant, seed) of CONFIG, skipping finished runs.
 
@@ -51,7 +55,7 @@ def run(
 
     try:
         points = plan(config, variants=variant or None, out=out, seeds=seeds, jobs=jobs, backend=backend,
-                      scheduler=scheduler)
+                      scheduler=scheduler, readings=reading or None, sets=set_ or None)
     except UserError as exc:
         fail(str(exc))
     label = points[0][0].name if len(points) == 1 else f"{points[0][0].name.split('__')[0]} ({len(points)} points)"
@@ -66,7 +70,8 @@ def run(
         previous = signal.signal(signal.SIGTERM, _terminate)  # SIGTERM (e.g. a cluster's scheduler) ends like Ctrl-C
         try:
             report = run_experiment(config, out=out, seeds=seeds, variants=variant or None, jobs=jobs, force=force,
-                                    backend=backend, scheduler=scheduler, progress=progress)
+                                    backend=backend, scheduler=scheduler, progress=progress,
+                                    readings=reading or None, sets=set_ or None)
         except UserError as exc:
             fail(str(exc))
         except BatchInterrupted as exc:
@@ -90,22 +95,26 @@ def run(
 
 
 @app.command()
-def validate(configs: List[Path] = typer.Argument(..., help="Config files to check.")) -> None:
+def validate(
+    configs: List[Path] = typer.Argument(..., help="Config files to check."),
+    reading: Optional[List[str]] = typer.Option(None, "--reading", help="Reading overlay applied to each config."),
+    set_: Optional[List[str]] = typer.Option(None, "--set", help="dotted.key=value applied to each config."),
+) -> None:
     """Check configs without running or writing anything; one line per error, exit 2 if any fails."""
     from motorde.experiments.runner import plan
 
-    from motorde.experiments.config import load_yaml
     from motorde.experiments.cvt_calibration import is_calibration_config, resolve_calibration_config
+    from motorde.experiments.overrides import load_with_base
 
     failed = False
     for path in configs:
         try:
-            raw = load_yaml(path)
+            raw = load_with_base(path)
             if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
                 resolve_calibration_config(raw)
                 console.print(f"{path}: ok (cvt calibration)", highlight=False, markup=False, soft_wrap=True)
                 continue
-            points = plan(path)
+            points = plan(path, readings=reading or None, sets=set_ or None)
         except UserError as exc:
             print_error(console, f"{path}: {exc}")
             failed = True

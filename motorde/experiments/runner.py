@@ -34,9 +34,10 @@ import pandas as pd
 import yaml
 
 import motorde
-from motorde.core.errors import UserError
-from motorde.experiments.config import (EXECUTION_KEYS, RESULTS_VERSION, SweepPoint, config_hash, load_yaml,
-                                        resolve_points, stable_hash)
+from motorde.core.errors import ConfigError, UserError
+from motorde.experiments.config import (EXECUTION_KEYS, RESULTS_VERSION, SweepPoint, config_hash, resolve_points,
+                                        stable_hash)
+from motorde.experiments.overrides import blame_set, compose
 from motorde.experiments.families import get_family
 
 COMMON_COLUMNS = ["experiment", "algorithm", "variant", "seed"]
@@ -331,21 +332,30 @@ class BatchInterrupted(KeyboardInterrupt):
 
 
 def prepare(config: dict | str | Path, *, out: str | None = None, seeds: int | None = None,
-            jobs: int | None = None, backend: str | None = None, scheduler: str | None = None) -> dict:
+            jobs: int | None = None, backend: str | None = None, scheduler: str | None = None,
+            readings: list[str] | None = None, sets: list[str] | None = None) -> dict:
     """Load (if a path), apply CLI overrides, resolve. Raises UserError/ConfigError."""
-    return prepare_points(config, out=out, seeds=seeds, jobs=jobs, backend=backend, scheduler=scheduler)[0]
+    return prepare_points(config, out=out, seeds=seeds, jobs=jobs, backend=backend, scheduler=scheduler,
+                          readings=readings, sets=sets)[0]
 
 
 def prepare_points(config: dict | str | Path, *, out: str | None = None, seeds: int | None = None,
-                   jobs: int | None = None, backend: str | None = None,
-                   scheduler: str | None = None) -> tuple[dict, list[SweepPoint]]:
-    """Like :func:`prepare`, also returning the sweep points (one point without a sweep)."""
-    raw = load_yaml(config) if isinstance(config, (str, Path)) else dict(config)
+                   jobs: int | None = None, backend: str | None = None, scheduler: str | None = None,
+                   readings: list[str] | None = None,
+                   sets: list[str] | None = None) -> tuple[dict, list[SweepPoint]]:
+    """Like :func:`prepare`, also returning the sweep points (one point without a sweep).
+
+    ``readings`` and ``sets`` compose the raw config first (experiments/overrides.py), so the
+    overridden values are part of the resolved config every run key hashes."""
+    raw, set_keys = compose(config, readings, sets)
     for key, val in (("out", out), ("seeds", seeds), ("jobs", jobs), ("backend", backend),
                      ("scheduler", scheduler)):
         if val is not None:
             raw[key] = val
-    return resolve_points(raw)
+    try:
+        return resolve_points(raw)
+    except ConfigError as exc:
+        raise blame_set(exc, set_keys) from None
 
 
 def plan(config: dict | str | Path, variants: list[str] | None = None, **overrides) -> list[tuple[SweepPoint, list[RunSpec]]]:
@@ -360,7 +370,8 @@ CSV_REFRESH_SECONDS = 1.0
 def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: int | None = None,
                    variants: list[str] | None = None, jobs: int | None = None, force: bool = False,
                    backend: str | None = None, scheduler: str | None = None,
-                   progress: Callable[[int, int, str], None] | None = None) -> BatchReport:
+                   progress: Callable[[int, int, str], None] | None = None,
+                   readings: list[str] | None = None, sets: list[str] | None = None) -> BatchReport:
     """Run every (sweep point, algorithm, variant, seed) of ``config`` not already finished.
 
     ``config`` is a path to a YAML file or a raw mapping. ``progress(done, total, label)`` is
@@ -371,7 +382,8 @@ def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: 
     """
     from motorde.experiments.parallel import backend_session, check_backend, map_tasks
 
-    base, points = prepare_points(config, out=out, seeds=seeds, jobs=jobs, backend=backend, scheduler=scheduler)
+    base, points = prepare_points(config, out=out, seeds=seeds, jobs=jobs, backend=backend, scheduler=scheduler,
+                                  readings=readings, sets=sets)
     t0 = time.perf_counter()
     plans = [(p, Path(p.cfg["out"]) / p.name, expand(p.cfg, variants=variants)) for p in points]
     check_backend(base)
