@@ -1,13 +1,16 @@
 """Claims C1-C6 of the DC-motor paper, each with a verdict computed from the data.
 
-Each claim is split into parts (one per variant, or one per half of the claim). A part is True
-(holds), False (fails) or None (cannot be tested: data missing, or so few pairs that even the
-most extreme outcome cannot reach the significance level). The verdict:
+Each claim is split into substantive parts (one per variant, or one per half of the claim). A
+part is True (holds), False (fails) or None (cannot be tested: a variant without results, or so
+few pairs that even the most extreme outcome cannot reach the significance level). Conditions
+that only make a test possible ("all 9 variants have results") are preconditions, never
+parts: an unmet one turns the parts it conditions into None, it never counts as a pass.
+The verdict:
 
+  not tested          an experiment the claim needs has no runs, or no part could be tested
   reproduced          every part was tested and holds
-  partly reproduced   some tested part holds, and some part fails or is untested
   not reproduced      at least one part was tested and none holds
-  not tested          no part could be tested
+  partly reproduced   otherwise (some part holds, and some part fails or is untested)
 
 The raw two-sided signed-rank p decides (as in the paper); the Holm-corrected p is reported beside it.
 Every rule is also applied to the paper's own published values (column ``paper``), as a check
@@ -32,17 +35,33 @@ STATEMENTS = {
 }
 ALPHA = {"C1": 0.001, "C2": 0.001, "C3": 0.01, "C4": 0.10}
 N_VARIANTS = 9
+# The (experiment, algorithm) runs each claim needs; without any of them it is "not tested".
+NEEDS = {"C1": (("exp1", "mde"), ("exp2", "mde")), "C2": (("exp1", "mde"), ("exp3", "mde")),
+         "C3": (("exp1", "mde"), ("exp4", "nsga2")), "C4": (("exp1", "mde"), ("exp4", "pso")),
+         "C5": (("exp1", "mde"),), "C6": (("exp1", "mde"), ("exp4", "nsga2"))}
 
 
-def verdict(parts: list[bool | None]) -> str:
+def verdict(parts: list[bool | None], missing: list[str] | tuple = ()) -> str:
+    """The verdict of a claim from its substantive parts (module docstring); ``missing``: the
+    needed experiments without runs."""
     tested = [p for p in parts if p is not None]
-    if not tested:
+    if missing or not tested:
         return NOT_TESTED
     if all(tested) and len(tested) == len(parts):
         return REPRODUCED
     if any(tested):
         return PARTLY
     return NOT_REPRODUCED
+
+
+def missing_experiments(claim: str, experiments: dict) -> list[str]:
+    """The needed (experiment, algorithm) pairs of ``claim`` that have no runs, as labels."""
+    out = []
+    for exp, alg in NEEDS[claim]:
+        e = experiments.get(exp)
+        if e is None or e.select(alg).empty:
+            out.append(f"{exp} ({alg})")
+    return out
 
 
 @dataclass(frozen=True)
@@ -95,7 +114,8 @@ def _fmt_p(p: float) -> str:
 
 
 def _every_variant(recs: list[Rec], alpha: float) -> tuple[str, str]:
-    parts = [_wins(r, alpha) for r in recs]
+    # a variant without a comparison is an untested part: "every variant" cannot hold without it
+    parts = [_wins(r, alpha) for r in recs] + [None] * max(0, N_VARIANTS - len(recs))
     ok = [r.variant for r, w in zip(recs, parts) if w]
     bad = [f"{r.variant} (R+ {r.r_plus:g}, R- {r.r_minus:g}, p {_fmt_p(r.p)}, Holm {_fmt_p(r.p_holm)})"
            for r, w in zip(recs, parts) if w is False]
@@ -139,18 +159,28 @@ def _rank_variants(means: dict[str, tuple[float, float]]) -> list[str]:
                   key=lambda v: (means[v][0], means[v][1] if np.isfinite(means[v][1]) else np.inf))
 
 
+def _extreme(order: list[str], variant: str, position: int, complete: bool) -> bool | None:
+    """Is ``variant`` at ``position`` (0 best, -1 worst) of the ranking? On a ranking of only some
+    variants a failure is final (another variant already beats it) but a success is not."""
+    if variant not in order:
+        return None
+    if order[position] != variant:
+        return False
+    return True if complete else None
+
+
 def _c5(means: dict[str, tuple[float, float]]) -> tuple[str, str]:
     order = _rank_variants(means)
     if len(order) < 2:
         return NOT_TESTED, f"{len(order)} Exp 1 variant(s) with results; need at least 2"
-    part_a = (order[0] == "current-to-rand/1") if "current-to-rand/1" in order else None
-    part_b = (order[-1] == "rand/2/dir") if "rand/2/dir" in order else None
-    complete = True if len(order) >= N_VARIANTS else None  # a ranking of fewer variants is only partial
+    complete = len(order) >= N_VARIANTS  # precondition: a ranking of fewer variants is only partial
+    part_a = _extreme(order, "current-to-rand/1", 0, complete)
+    part_b = _extreme(order, "rand/2/dir", -1, complete)
     ev = f"best {order[0]} ({means[order[0]][1]:.4g}), worst {order[-1]} ({means[order[-1]][1]:.4g}) of " \
          f"{len(order)} variants: " + " < ".join(order)
-    if complete is None:
+    if not complete:
         ev += f" ({N_VARIANTS - len(order)} of the paper's {N_VARIANTS} variants have no results)"
-    return verdict([part_a, part_b, complete]), ev
+    return verdict([part_a, part_b]), ev
 
 
 def _c6(experiments) -> tuple[str, str]:
@@ -209,6 +239,9 @@ def evaluate(experiments: dict, summaries: dict, comps: dict) -> list[dict]:
     results["C5"] = _c5(means)
     results["C6"] = _c6(experiments)
     for claim, (v, ev) in results.items():
+        missing = missing_experiments(claim, experiments)
+        if missing:
+            v, ev = NOT_TESTED, "needs runs of " + ", ".join(missing) + ". " + ev
         rows.append({"claim": claim, "statement": STATEMENTS[claim], "verdict": v, "evidence": ev,
                      "paper": _paper_rule(claim)})
     return rows

@@ -1,0 +1,130 @@
+"""Every verdict of every claim C1-C6 on constructed data: reproduced only when every part
+holds, not reproduced when the substantive parts fail, not tested when a needed experiment is
+missing, partly otherwise. "All 9 variants present" is a precondition, never a passed part."""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import pandas as pd
+import pytest
+
+from motorde.analysis import claims
+from motorde.analysis.claims import NOT_REPRODUCED, NOT_TESTED, PARTLY, REPRODUCED
+
+VARIANTS = ["rand/1/bin", "best/1/bin", "rand/1/exp", "best/1/exp", "current-to-best/1/bin",
+            "current-to-rand/1/bin", "current-to-best/1", "current-to-rand/1", "rand/2/dir"]
+WIN = (465.0, 0.0, 1.9e-9)     # Exp 1 variant better in all 30 pairs
+LOSE = (0.0, 465.0, 1.9e-9)    # the other way round
+TIE = (240.0, 225.0, 0.88)     # no significant difference
+
+
+class FakeExp:
+    """What claims.py reads from a loaded experiment: runs, select(), u_bounds(), config."""
+
+    def __init__(self, rows: list[dict], u_max: float = 36.0):
+        self.runs = pd.DataFrame(rows, columns=["algorithm", "variant", "seed", "u_violations"])
+        self.config = {"controller": {"u_min": 0.0, "u_max": u_max}}
+
+    def select(self, algorithm, variant=None):
+        df = self.runs[self.runs["algorithm"] == algorithm]
+        return df if variant is None else df[df["variant"] == variant]
+
+    def u_bounds(self):
+        return 0.0, self.config["controller"]["u_max"]
+
+
+def _exp(alg_variants: list[tuple[str, str]], violations: int = 0) -> FakeExp:
+    return FakeExp([{"algorithm": a, "variant": v, "seed": s, "u_violations": violations}
+                    for a, v in alg_variants for s in range(3)])
+
+
+def _comp(variant: str, exp: str, alg: str, outcome: tuple, n: int = 30):
+    r_plus, r_minus, p = outcome
+    test = SimpleNamespace(method="exact", r_plus=r_plus, r_minus=r_minus, p=p, n_used=n)
+    return SimpleNamespace(variant=variant, against={"experiment": exp, "algorithm": alg, "variant": variant},
+                           test=test, p_holm=p)
+
+
+def world(t6=None, t7=None, t8_nsga2=None, t8_pso=None, means=None, nsga2_viol=3, mde_viol=0,
+          drop=(), n=30):
+    """Inputs of claims.evaluate; each table given as {variant: outcome} (default: every variant wins)."""
+    def table(given, exp, alg):
+        given = given if given is not None else {v: WIN for v in VARIANTS}
+        return [_comp(v, exp, alg, o, n) for v, o in given.items()]
+
+    comps = {"table6": table(t6, "exp2", "mde"), "table7": table(t7, "exp3", "mde"),
+             "table8": table(t8_pso, "exp4", "pso") + table(t8_nsga2, "exp4", "nsga2")}
+    means = means if means is not None else {v: 0.5 for v in VARIANTS} | {"current-to-rand/1": 0.1, "rand/2/dir": 0.9}
+    summaries = {("exp1", "mde", v): SimpleNamespace(n_runs=30, n_diverged=0, mean=m) for v, m in means.items()}
+    mde = [("mde", v) for v in means]
+    experiments = {"exp1": _exp(mde, mde_viol), "exp2": _exp(mde), "exp3": _exp(mde),
+                   "exp4": FakeExp([{"algorithm": a, "variant": a, "seed": s, "u_violations": nsga2_viol if a == "nsga2" else 0}
+                                    for a in ("nsga2", "pso") for s in range(3)])}
+    for d in drop:
+        exp, _, alg = d.partition(":")
+        if alg:
+            experiments[exp] = FakeExp([r for r in experiments[exp].runs.to_dict("records") if r["algorithm"] != alg])
+        else:
+            experiments.pop(exp)
+    return experiments, summaries, comps
+
+
+def verdicts(**kw) -> dict[str, str]:
+    return {r["claim"]: r["verdict"] for r in claims.evaluate(*world(**kw))}
+
+
+HALF = {v: (WIN if i < 5 else LOSE) for i, v in enumerate(VARIANTS)}
+ALL_LOSE = {v: LOSE for v in VARIANTS}
+
+
+@pytest.mark.parametrize("claim, table, missing", [("C1", "t6", "exp2"), ("C2", "t7", "exp3"),
+                                                    ("C3", "t8_nsga2", "exp4:nsga2")])
+def test_every_variant_claims(claim, table, missing):
+    assert verdicts()[claim] == REPRODUCED
+    assert verdicts(**{table: HALF})[claim] == PARTLY
+    assert verdicts(**{table: ALL_LOSE})[claim] == NOT_REPRODUCED
+    assert verdicts(**{table: {v: TIE for v in VARIANTS}})[claim] == NOT_REPRODUCED
+    assert verdicts(drop=[missing])[claim] == NOT_TESTED
+    # 3 pairs cannot reach p < 0.01 whatever happens: every part untestable
+    assert verdicts(**{table: {v: (6.0, 0.0, 0.25) for v in VARIANTS}}, n=3)[claim] == NOT_TESTED
+    # a variant without a comparison is an untested part, not a pass
+    assert verdicts(**{table: {v: WIN for v in VARIANTS[:8]}})[claim] == PARTLY
+
+
+def test_c4_seven_of_nine_and_pso_beats_rand2dir():
+    seven = {v: (WIN if i < 7 else TIE) for i, v in enumerate(VARIANTS)}
+    seven_r2d_lose = {**seven, "rand/2/dir": LOSE}  # PSO better than rand/2/dir
+    assert verdicts(t8_pso=seven_r2d_lose)["C4"] == REPRODUCED
+    assert verdicts(t8_pso=seven)["C4"] == PARTLY                       # PSO not better than rand/2/dir
+    assert verdicts(t8_pso={v: TIE for v in VARIANTS})["C4"] == NOT_REPRODUCED
+    assert verdicts(t8_pso={**{v: TIE for v in VARIANTS}, "rand/2/dir": LOSE})["C4"] == PARTLY
+    assert verdicts(t8_pso=seven_r2d_lose, drop=["exp4:pso"])["C4"] == NOT_TESTED
+
+
+def test_c5_best_and_worst_variant():
+    base = {v: 0.5 for v in VARIANTS}
+    assert verdicts(means={**base, "current-to-rand/1": 0.1, "rand/2/dir": 0.9})["C5"] == REPRODUCED
+    assert verdicts(means={**base, "current-to-rand/1": 0.1, "rand/1/bin": 0.9})["C5"] == PARTLY
+    # today's committed results: best/1/bin best, rand/1/bin worst -> both halves fail
+    assert verdicts(means={**base, "best/1/bin": 0.1, "rand/1/bin": 0.9})["C5"] == NOT_REPRODUCED
+    assert verdicts(drop=["exp1"])["C5"] == NOT_TESTED
+
+
+def test_c5_all_variants_present_is_a_precondition_not_a_part():
+    five = {v: 0.5 for v in VARIANTS[:4]} | {"current-to-rand/1": 0.1, "rand/2/dir": 0.9}
+    assert verdicts(means=five)["C5"] == NOT_TESTED          # a subset ranking cannot establish best/worst
+    five_bad = {**five, "best/1/bin": 0.05, "rand/1/bin": 1.0}
+    assert verdicts(means=five_bad)["C5"] == NOT_REPRODUCED  # but it can refute both halves
+
+
+def test_c6_nsga2_exceeds_mde_never():
+    assert verdicts(nsga2_viol=3, mde_viol=0)["C6"] == REPRODUCED
+    assert verdicts(nsga2_viol=3, mde_viol=2)["C6"] == PARTLY
+    assert verdicts(nsga2_viol=0, mde_viol=2)["C6"] == NOT_REPRODUCED
+    assert verdicts(nsga2_viol=3, mde_viol=0, drop=["exp4:nsga2"])["C6"] == NOT_TESTED
+    assert verdicts(nsga2_viol=3, mde_viol=0, drop=["exp4"])["C6"] == NOT_TESTED
+
+
+def test_a_missing_experiment_is_named_in_the_evidence():
+    row = next(r for r in claims.evaluate(*world(drop=["exp4:nsga2"])) if r["claim"] == "C6")
+    assert row["evidence"].startswith("needs runs of exp4 (nsga2)")
