@@ -25,7 +25,8 @@ from motorde.core.seeding import STREAM_INIT, run_generator
 from motorde.experiments.schema import Field, algorithm_entries
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.de_variants import BOUNDS_HANDLING
-from motorde.optimisers.goal_attainment import goal_attainment, single_objective
+from motorde.optimisers.goal_attainment import (GRADIENTS, OBJECTIVE_SPACE, ODE_FAILURE, SCALING, SQPSettings,
+                                                goal_attainment, single_objective)
 from motorde.optimisers.mde import DESettings, mde_optimise
 from motorde.optimisers.selection import TIE_RULES
 from motorde.plants.cvt import CVTParams
@@ -43,6 +44,11 @@ def _vec(n: int, doc: str, default, low=None) -> Field:
 def _pos(doc: str, default: float, high=None) -> Field:
     return Field(float, default, doc, low=0.0, low_open=True, high=high)
 
+
+# Options added after the committed results: at their default they stay out of the run key,
+# so adding them recomputes nothing (config.hashed_settings).
+LATE_OPTIONS = ("goal_attainment.ode_failure", "goal_attainment.gradients", "goal_attainment.scaling",
+                "goal_attainment.max_evaluations", "goal_attainment.objective_space")
 
 SCHEMA = {
     "plant": {
@@ -78,7 +84,23 @@ SCHEMA = {
         "maxiter": Field(int, 100, "SLSQP iteration limit (reaching it = diverged).", low=1, high=10000),
         "ftol": _pos("SLSQP ftol.", 1e-8),
         "tol_feas": _pos("Feasibility tolerance of 'converged' (scaled g and goal constraints).", 1e-6),
-        "goals": _vec(2, "Goals Phi^d (normalised), eq. (25).", [1.0, 1.0]),
+        "goals": _vec(2, "Goals Phi^d, eq. (25), in the units of objective_space.", [1.0, 1.0]),
+        # SQP readings of a 2007 run (docs/reproduction-cvt.md, "SQP readings"; overlays in
+        # configs/readings/cvt-*.yaml)
+        "ode_failure": Field(str, "penalise", "An iterate whose simulation is not finite: penalise (large "
+                             "constraint value, zero gradient; SLSQP backs off) or diverge (the run ends there "
+                             "as diverged, the paper's 'no result').", choices=ODE_FAILURE),
+        "gradients": Field(str, "sensitivity", "dPhi/dp from the sensitivity equations (28)-(29), which ignore "
+                           "the theta_R jumps, or forward finite differences (Matlab's step rule), which see "
+                           "them.", choices=GRADIENTS),
+        "scaling": Field(str, "box", "Variables SLSQP works on: box (v = (p - lower)/(upper - lower)) or none "
+                         "(p itself, as an unscaled 2007 call).", choices=SCALING),
+        "max_evaluations": Field(int, None, "Limit on objective evaluations, finite differences included "
+                                 "(Matlab's MaxFunEvals, default 100 x 6 = 600); reaching it = diverged. "
+                                 "null: no limit.", low=1, high=10_000_000, nullable=True),
+        "objective_space": Field(str, "normalised", "Goal constraints of eq. (25) on Phi/W with Phi^d = "
+                                 "[1, 1] (normalised, Sec. 3), or on the raw Phi with Phi^d = [1, 1] as eq. "
+                                 "(25) prints them (printed).", choices=OBJECTIVE_SPACE),
     },
     "optimiser": {
         "NP": Field(int, 200, "Population size, Sec. 4.3.", low=4, high=100000),
@@ -210,19 +232,30 @@ def _design(p: np.ndarray, prefix: str = "") -> dict:
     return {prefix + k: float(v) for k, v in zip(DESIGN_COLUMNS, p)}
 
 
+def sqp_settings(cfg: dict) -> SQPSettings:
+    ga = cfg["goal_attainment"]
+    return SQPSettings(maxiter=ga["maxiter"], ftol=ga["ftol"], tol_feas=ga["tol_feas"],
+                       ode_failure=ga.get("ode_failure", "penalise"), gradients=ga.get("gradients", "sensitivity"),
+                       scaling=ga.get("scaling", "box"), max_evaluations=ga.get("max_evaluations"))
+
+
 def _execute_ga(cfg: dict, variant: dict) -> tuple[dict, dict]:
     t0 = time.perf_counter()
-    problem = make_problem(cfg, normalised=True)
     ga = cfg["goal_attainment"]
+    # "printed": eq. (25) on the raw Phi (goals [1, 1] un-normalised); random starts and the
+    # single-objective optima do not depend on it
+    printed = ga.get("objective_space", "normalised") == "printed" and variant["objective"] == "goal"
+    problem = make_problem(cfg, normalised=not printed)
+    settings = sqp_settings(cfg)
     if variant.get("start") is None:
         start = random_feasible_start(problem, run_generator(cfg["base_seed"], variant["random_index"], STREAM_INIT))
     else:
         start = np.asarray(variant["start"], float)
     if variant["objective"] == "goal":
         res = goal_attainment(problem, start, np.asarray(variant["weights"]), np.asarray(ga["goals"]),
-                              ga["maxiter"], ga["ftol"], ga["tol_feas"])
+                              settings=settings)
     else:
-        res = single_objective(problem, start, variant["objective"], ga["maxiter"], tol_feas=ga["tol_feas"])
+        res = single_objective(problem, start, variant["objective"], settings=settings)
     row = {"start": json.dumps([float(v) for v in start]), "weights": json.dumps(variant["weights"]),
            "objective": variant["objective"], "converged": res.converged, "diverged": not res.converged,
            "iterations": res.iterations, "phi1": float(res.phi[0]), "phi2": float(res.phi[1]),

@@ -31,6 +31,8 @@ _SET_KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\[\d+\])*(\.[A-Za-z_][A-Za-z0-9_
 # Keys an overlay or --set may not give: they choose the files being composed, not values.
 _COMPOSITION_KEYS = ("base",)
 READINGS_DIR = Path("configs") / "readings"
+# YAML 1.1 (pyyaml) reads 1e-6 as a string (it wants 1.0e-6); on the command line it is a number
+_EXPONENT_FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
 def deep_merge(lower: dict, upper: dict) -> dict:
@@ -118,6 +120,8 @@ def parse_set(item: Any) -> tuple[str, Any]:
         value = yaml.safe_load(text) if text.strip() else None
     except yaml.YAMLError:
         raise ConfigError(f"--set {key}", text, "a YAML value such as 0.5, j1, true or [0.8, 0.2]") from None
+    if isinstance(value, str) and _EXPONENT_FLOAT.fullmatch(value.strip()):
+        value = float(value)
     return key, value
 
 

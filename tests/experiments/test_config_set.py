@@ -22,6 +22,7 @@ def test_values_are_parsed_as_yaml():
     assert parse_set("decision.weights=[0.5, 0.5]") == ("decision.weights", [0.5, 0.5])
     assert parse_set("optimiser.survival=j1") == ("optimiser.survival", "j1")
     assert parse_set("a.b=x=y") == ("a.b", "x=y")  # only the first '=' splits
+    assert parse_set("goal_attainment.ftol=1e-6") == ("goal_attainment.ftol", 1e-6)  # not YAML 1.1's string
 
 
 def test_precedence_base_then_file_then_set(tmp_path):

@@ -1,0 +1,112 @@
+"""The SQP readings of a 2007 run against Table II (2 of 10 runs converge) and the warm starts.
+
+    python scripts/cvt_sqp_readings.py [--config configs/cvt_goal_attainment.yaml] [--out FILE.md]
+
+Prints (and writes with --out) three markdown tables:
+  1. the feasibility of every Table II start under the calibrated model (violated g_k);
+  2. for every combination of the five reading options of ``goal_attainment:`` (each at its
+     default or at its 2007 value), the converged count of the 10 Table II runs, which runs
+     converge, whether those are the paper's runs 1 and 6 (start p2), and the warm starts
+     that converge with a lower lambda than their start;
+  3. the outcome of every run under the readings that give 2 of 10, if any.
+Runs go through the family's own execute(), exactly as `motorde run` computes them (nothing
+is stored).
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+from pathlib import Path
+
+import numpy as np
+
+from motorde.experiments import cvt_family
+from motorde.experiments.runner import prepare
+from motorde.problems.cvt import constraints, CONSTRAINT_SCALE
+
+# option -> its 2007 value (the default is the other one); Matlab limits as one option
+READINGS = {
+    "ode_failure": ["goal_attainment.ode_failure=diverge"],
+    "matlab_limits": ["goal_attainment.maxiter=400", "goal_attainment.ftol=1.0e-6", "goal_attainment.max_evaluations=600"],
+    "gradients": ["goal_attainment.gradients=finite_difference"],
+    "scaling": ["goal_attainment.scaling=none"],
+    "printed": ["goal_attainment.objective_space=printed"],
+}
+PAPER_CONVERGED = {1, 6}
+
+
+def start_feasibility(cfg: dict) -> list[tuple[int, list[float], list[str]]]:
+    """(run, start, violated constraints 'gk (value)') for every Table II start."""
+    out = []
+    for r in cvt_family.published()["table_II"]:
+        g = constraints(np.asarray(r["start"], float)[None, :], cfg["model"]["r_c"])[0]
+        bad = [f"g{k + 1} ({g[k] / CONSTRAINT_SCALE[k]:+.3g})" for k in range(g.size) if g[k] > 0]
+        out.append((r["run"], r["start"], bad))
+    return out
+
+
+def run_protocol(cfg: dict, protocol_prefix: str) -> list[dict]:
+    alg = next(a for a in cfg["algorithms"] if a["name"] == "goal_attainment")
+    rows = []
+    for var in alg["variants"]:
+        if var["name"].startswith(protocol_prefix):
+            row, _ = cvt_family.execute(cfg, alg, var, 0)
+            rows.append({"variant": var["name"], **row})
+    return rows
+
+
+def warm_improves(cfg: dict, rows: list[dict]) -> int:
+    """Warm starts that converge to a lower goal-attainment lambda than their start's
+    (lambda0 = max_i (Phi_i/W_i - goal_i)/w_i, in the objective space of the config)."""
+    ga = cfg["goal_attainment"]
+    printed = ga["objective_space"] == "printed"
+    problem = cvt_family.make_problem(cfg, normalised=not printed)
+    n = 0
+    for r in rows:
+        if not r["converged"]:
+            continue
+        start = np.asarray(eval(r["start"]), float)  # noqa: S307 - our own JSON list of floats
+        phi0 = problem.objectives(start[None, :])[0]
+        lam0 = float(np.max((phi0 - np.asarray(ga["goals"])) / np.asarray(eval(r["weights"]))))  # noqa: S307
+        n += r["lambda"] < lam0 - 1e-9
+    return n
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default="configs/cvt_goal_attainment.yaml")
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args()
+    base = prepare(args.config)
+    lines = ["Table II starts under the calibrated model (r_c = %g m); violated g_k (scaled value):" % base["model"]["r_c"], "",
+             "| run | start | violated |", "|---|---|---|"]
+    for run, start, bad in start_feasibility(base):
+        lines.append(f"| {run} | {start} | {', '.join(bad) if bad else 'feasible'} |")
+    lines += ["", "| " + " | ".join(READINGS) + " | Table II converged | which runs | = paper's {1, 6} | "
+              "warm converged | warm improved |", "|" + "---|" * (len(READINGS) + 5)]
+    hits = []
+    for combo in itertools.product((False, True), repeat=len(READINGS)):
+        sets = [s for on, items in zip(combo, READINGS.values()) if on for s in items]
+        cfg = prepare(args.config, sets=sets)
+        t2 = run_protocol(cfg, "table_II/")
+        warm = run_protocol(cfg, "warm/")
+        conv = [int(r["variant"][-2:]) for r in t2 if r["converged"]]
+        cells = ["2007" if on else "default" for on in combo]
+        lines.append("| " + " | ".join(cells) + f" | {len(conv)}/10 | {conv} | {'yes' if set(conv) == PAPER_CONVERGED else 'no'} | "
+                     f"{sum(r['converged'] for r in warm)}/10 | {warm_improves(cfg, warm)}/10 |")
+        if len(conv) == 2:
+            hits.append((cells, t2))
+        print(lines[-1], flush=True)
+    lines += ["", "Runs of the readings giving 2 of 10:" if hits else "No reading gives 2 of 10."]
+    for cells, t2 in hits:
+        lines += ["", "readings: " + ", ".join(f"{k}={c}" for k, c in zip(READINGS, cells)), "",
+                  "| run | converged | status | message | iterations |", "|---|---|---|---|---|"]
+        lines += [f"| {r['variant']} | {r['converged']} | {r['status']} | {r['message']} | {r['iterations']} |" for r in t2]
+    text = "\n".join(lines)
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
