@@ -48,7 +48,7 @@ def _pos(doc: str, default: float, high=None) -> Field:
 # Options added after the committed results: at their default they stay out of the run key,
 # so adding them recomputes nothing (config.hashed_settings).
 LATE_OPTIONS = ("goal_attainment.ode_failure", "goal_attainment.gradients", "goal_attainment.scaling",
-                "goal_attainment.max_evaluations", "goal_attainment.objective_space")
+                "goal_attainment.max_evaluations", "goal_attainment.objective_space", "goal_attainment.box_bounds")
 
 SCHEMA = {
     "plant": {
@@ -98,6 +98,8 @@ SCHEMA = {
         "max_evaluations": Field(int, None, "Limit on objective evaluations, finite differences included "
                                  "(Matlab's MaxFunEvals, default 100 x 6 = 600); reaching it = diverged. "
                                  "null: no limit.", low=1, high=10_000_000, nullable=True),
+        "box_bounds": Field(bool, True, "The design box (bounds:) as SQP bounds; false: only g1..g9 bound the "
+                            "iterates (the paper states no box). The start is clipped to the box either way."),
         "objective_space": Field(str, "normalised", "Goal constraints of eq. (25) on Phi/W with Phi^d = "
                                  "[1, 1] (normalised, Sec. 3), or on the raw Phi with Phi^d = [1, 1] as eq. "
                                  "(25) prints them (printed).", choices=OBJECTIVE_SPACE),
@@ -236,7 +238,8 @@ def sqp_settings(cfg: dict) -> SQPSettings:
     ga = cfg["goal_attainment"]
     return SQPSettings(maxiter=ga["maxiter"], ftol=ga["ftol"], tol_feas=ga["tol_feas"],
                        ode_failure=ga.get("ode_failure", "penalise"), gradients=ga.get("gradients", "sensitivity"),
-                       scaling=ga.get("scaling", "box"), max_evaluations=ga.get("max_evaluations"))
+                       scaling=ga.get("scaling", "box"), max_evaluations=ga.get("max_evaluations"),
+                       box_bounds=ga.get("box_bounds", True))
 
 
 def _execute_ga(cfg: dict, variant: dict) -> tuple[dict, dict]:

@@ -64,6 +64,8 @@ class SQPSettings:
       2007 call on the raw design vector would run).
     max_evaluations: limit on objective evaluations (simulations of one design, finite
       differences included; Matlab's MaxFunEvals); reaching it ends the run as diverged.
+    box_bounds: the design box as SQP bounds (True), or only g1..g9 (False: the paper states
+      no box, so a 2007 run may have had none; designs outside it may not simulate).
     """
 
     maxiter: int = 100
@@ -73,6 +75,7 @@ class SQPSettings:
     gradients: str = "sensitivity"
     scaling: str = "box"
     max_evaluations: int | None = None
+    box_bounds: bool = True
 
 
 class _Stop(Exception):
@@ -175,6 +178,8 @@ def _solve(problem: CVTProblem, p0: np.ndarray, objective: str, weights: np.ndar
 
     cons = [{"type": "ineq", "fun": g_box, "jac": g_box_jac}]
     v0 = np.clip((np.asarray(p0, float) - lo) / span, [b[0] for b in box], [b[1] for b in box])
+    if not st.box_bounds:  # the start is still clipped to the box; the iterates are free
+        box = [(None, None)] * 6
     stopped: _Stop | None = None
     try:
         if objective == "goal":
@@ -206,7 +211,7 @@ def _solve(problem: CVTProblem, p0: np.ndarray, objective: str, weights: np.ndar
     except _Stop as stop:  # the run ends at the last design it evaluated: no result
         stopped = stop
         last = cache.last_p if cache.last_p is not None else to_p(v0)
-        x = np.clip((last - lo) / span, [b[0] for b in box], [b[1] for b in box])
+        x = (last - lo) / span
         status, message, nit = stop.status, stop.message, -1
     p = to_p(x)
     phi = problem.objectives(p[None, :])[0]
@@ -243,5 +248,5 @@ def single_objective(problem: CVTProblem, p0: np.ndarray, which: str, maxiter: i
     here, since W needs the optimum itself."""
     st = SQPSettings(maxiter, ftol, tol_feas) if settings is None else \
         SQPSettings(settings.maxiter, ftol, settings.tol_feas, settings.ode_failure, settings.gradients,
-                    settings.scaling, settings.max_evaluations)
+                    settings.scaling, settings.max_evaluations, settings.box_bounds)
     return _solve(problem, p0, which, None, np.ones(2), st)

@@ -44,11 +44,12 @@ def test_settings_carry_every_option(monkeypatch):
     seen = _capture(monkeypatch)
     cfg = prepare(CONFIG, sets=["goal_attainment.ode_failure=diverge", "goal_attainment.gradients=finite_difference",
                                 "goal_attainment.scaling=none", "goal_attainment.max_evaluations=600",
-                                "goal_attainment.maxiter=400", "goal_attainment.ftol=1e-6"])
+                                "goal_attainment.maxiter=400", "goal_attainment.ftol=1e-6",
+                                "goal_attainment.box_bounds=false"])
     cvt_family.execute(cfg, *_table_ii_run(cfg), 0)
     s = seen["settings"]
-    assert (s.ode_failure, s.gradients, s.scaling, s.max_evaluations, s.maxiter, s.ftol) == \
-        ("diverge", "finite_difference", "none", 600, 400, 1e-6)
+    assert (s.ode_failure, s.gradients, s.scaling, s.max_evaluations, s.maxiter, s.ftol, s.box_bounds) == \
+        ("diverge", "finite_difference", "none", 600, 400, 1e-6, False)
 
 
 def test_defaults_keep_the_stored_run_keys_and_other_values_change_them():
@@ -62,5 +63,5 @@ def test_defaults_keep_the_stored_run_keys_and_other_values_change_them():
     assert explicit == keys
     for item in ("goal_attainment.ode_failure=diverge", "goal_attainment.gradients=finite_difference",
                  "goal_attainment.scaling=none", "goal_attainment.max_evaluations=600",
-                 "goal_attainment.objective_space=printed"):
+                 "goal_attainment.objective_space=printed", "goal_attainment.box_bounds=false"):
         assert not ({s.key for s in expand(prepare(CONFIG, sets=[item]))} & keys), item

@@ -112,3 +112,27 @@ def test_the_evaluation_limit_ends_the_run_as_diverged():
     assert not res.converged and res.status == -2
     assert len(prob.seen) == 10 + 1  # ten evaluations, plus the final re-evaluation
     assert _run(Quadratic(), gradients="finite_difference", max_evaluations=10_000).converged
+
+
+class Shifted(Quadratic):
+    """The goal optimum at v1 = 1.3, outside the box [0, 1]."""
+
+    def objectives(self, X):
+        X = np.atleast_2d(X)
+        self.seen += [x.copy() for x in X]
+        v = (X[:, 0] - LOWER[0]) / (UPPER[0] - LOWER[0])
+        return np.stack([1 + (v - 1.5) ** 2, 1 + (v - 1.1) ** 2], axis=1)
+
+    def gradient(self, p):
+        self.gradient_calls += 1
+        v, s = self._v1(p), 1.0 / (UPPER[0] - LOWER[0])
+        G = np.zeros((2, 6))
+        G[:, 0] = [2 * (v - 1.5) * s, 2 * (v - 1.1) * s]
+        return G
+
+
+@pytest.mark.parametrize("box, v1", [(True, 1.0), (False, 1.3)])
+def test_box_bounds_hold_the_iterates_only_when_on(box, v1):
+    res = _run(Shifted(), box_bounds=box)
+    assert res.converged, res.message
+    assert (res.p[0] - LOWER[0]) / (UPPER[0] - LOWER[0]) == pytest.approx(v1, abs=1e-4)
