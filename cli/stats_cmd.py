@@ -20,6 +20,7 @@ SHOWN = {  # the columns printed in the terminal (files hold every column)
     "wil": ["comparison", "pairs", "R+", "R-", "p", "p Holm", "R+ (paper)", "R- (paper)", "p (paper)",
             "rank-sum p", "A12", "unpaired / missing"],
     "claims": ["claim", "verdict", "evidence", "paper"],
+    "fidelity": ["component", "value", "rows", "meaning"],
     "dq": ["experiment", "algorithm", "variant", "runs", "missing seeds", "diverged", "faulty (NaN)"],
 }
 
@@ -62,6 +63,8 @@ def stats(
                 con.print(_rich(t, SHOWN["wil"]))
             elif t.name == "claims":
                 con.print(_rich(t, SHOWN["claims"]))
+            elif t.name == "fidelity":
+                con.print(_rich(t, SHOWN["fidelity"]))
     for w in res.warnings:
         err.print(f"[yellow]warning:[/] {escape(w)}", highlight=False, soft_wrap=True)
     err.print(f"report: {res.out_dir / 'REPORT.md'} ({len(res.tables) + len(res.cvt_tables)} tables, {len(res.figures)} figure files, "

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from motorde.analysis import published
+from motorde.analysis.tables import Table
 
 GARBLED_FLAGS = frozenset({"name_missing", "best_above_worst", "std_garbled"})
 CLAIMS = tuple(f"C{i}" for i in range(1, 7))
@@ -112,3 +113,9 @@ def fidelity_frame(sc: dict) -> pd.DataFrame:
     recs.append({"component": "claims C1-C6 reproduced", "value": float(sc["claims_reproduced"]), "rows": 6,
                  "meaning": f"{sc['claims_partly']} partly; {sc['claims_tested']} of 6 tested"})
     return pd.DataFrame(recs, columns=["component", "value", "rows", "meaning"])
+
+
+def fidelity_table(summaries: dict, claim_rows: list[dict]) -> Table:
+    """The report's ``fidelity`` table (tables/fidelity.*, REPORT.md, `motorde stats`)."""
+    return Table("fidelity", "Fidelity score against the DC-motor paper", fidelity_frame(score(summaries, claim_rows)),
+                 ["Definitions: docs/statistics.md, 'Fidelity score'."])

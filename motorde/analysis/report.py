@@ -24,6 +24,7 @@ import pandas as pd
 from motorde.analysis.cvt_report import write_cvt_report
 from motorde.analysis.dc_tables import (comparisons, data_quality, performance_tables, pvalue_check_table,
                                         sweep_tables, wilcoxon_tables)
+from motorde.analysis.fidelity import fidelity_table
 from motorde.analysis.results import Experiment, load_results
 from motorde.analysis.tables import Table, to_markdown, write_table
 from motorde.core.errors import UserError
@@ -97,7 +98,8 @@ def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
     claims_table = Table("claims", "Claims of the paper and their verdicts", pd.DataFrame(
         claim_rows, columns=["claim", "statement", "verdict", "evidence"] +
         sorted({k for r in claim_rows for k in r} - {"claim", "statement", "verdict", "evidence"})))
-    tables = [dq, *perf, *wil, pcheck, *sweep_tables(experiments), *benchmark_tables(others), claims_table]
+    fid = [fidelity_table(summaries, claim_rows)] if experiments else []
+    tables = [dq, *perf, *wil, pcheck, *sweep_tables(experiments), *benchmark_tables(others), claims_table, *fid]
     for t in tables:
         write_table(t, tdir)
     claims_table.frame.to_csv(out_dir / "claims.csv", index=False)
@@ -148,6 +150,8 @@ def _write_markdown(out_dir: Path, results_dir: Path, experiments, tables: list[
     if warnings:
         md += ["## Warnings", "", *[f"- {w}" for w in warnings], ""]
     md += ["## Claims", "", to_markdown(claims_table, heading=False), ""]
+    if "fidelity" in by:
+        md += ["## Fidelity score", "", to_markdown(by["fidelity"], heading=False), ""]
     if has_dc:  # the DC-motor sections only when there are DC-motor results
         md += ["## Data quality", "", to_markdown(by["data_quality"], heading=False), "",
                "## Tables 2-5: performance beside the paper", ""]

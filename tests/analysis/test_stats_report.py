@@ -18,7 +18,7 @@ from motorde.analysis.results import load_results
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ["rand/1/bin", "best/1/bin", "rand/1/exp", "best/1/exp", "current-to-best/1/bin",
             "current-to-rand/1/bin", "current-to-best/1", "current-to-rand/1", "rand/2/dir"]
-TABLE_NAMES = (["data_quality", "pvalue_check", "claims"] + [f"{t}_{e}" for t, e in
+TABLE_NAMES = (["data_quality", "pvalue_check", "claims", "fidelity"] + [f"{t}_{e}" for t, e in
                zip(PERFORMANCE_TABLES, ("exp1", "exp2", "exp3", "exp4"))] + [f"{t}_wilcoxon" for t in WILCOXON_TABLES])
 
 
