@@ -11,7 +11,8 @@ Prints (and writes with --out) three markdown tables:
      that converge with a lower lambda than their start;
   3. the outcome of every run under the readings that give 2 of 10, if any.
 Runs go through the family's own execute(), exactly as `motorde run` computes them (nothing
-is stored).
+is stored), in joblib workers, which run BLAS on one thread: the SQP paths depend on BLAS's
+summation order (docs/reproduction-cvt.md), and one thread is what the committed results used.
 """
 from __future__ import annotations
 
@@ -97,7 +98,13 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
     base = prepare(args.config)
-    lines = ["Table II starts under the calibrated model (r_c = %g m); violated g_k (scaled value):" % base["model"]["r_c"], "",
+    lines = ["# CVT goal attainment under the SQP readings of a 2007 run", "",
+             "Made by `python scripts/cvt_sqp_readings.py --out docs/ablations/cvt_sqp_readings.md` (2 joblib workers, "
+             "one BLAS thread each). Options, their 2007 values and the discussion: "
+             "[`../reproduction-cvt.md`](../reproduction-cvt.md), \"SQP readings\". `printed` = `objective_space: printed`, "
+             "`scaling` = `scaling: none`, `no_box` = `box_bounds: false`, `gradients` = `finite_difference`, "
+             "`matlab_limits` = maxiter 400, ftol 1e-6, max_evaluations 600, `ode_failure` = `diverge`.", "",
+             "Table II starts under the calibrated model (r_c = %g m); violated g_k (scaled value):" % base["model"]["r_c"], "",
              "| run | start | violated |", "|---|---|---|"]
     for run, start, bad in start_feasibility(base):
         lines.append(f"| {run} | {start} | {', '.join(bad) if bad else 'feasible'} |")
@@ -128,9 +135,10 @@ def main() -> None:
     print(text)
     if args.out:
         Path(args.out).write_text(text + "\n")
-    Path(args.out or "cvt_sqp_readings.md").with_suffix(".csv").write_text(
-        __import__("pandas").DataFrame(rows).assign(combo=lambda d: d["combo"].map(lambda c: "+".join(c) or "default"))
-        .to_csv(index=False))
+    if args.out:  # every run's row, for a closer look
+        Path(args.out).with_suffix(".csv").write_text(
+            __import__("pandas").DataFrame(rows).assign(combo=lambda d: d["combo"].map(lambda c: "+".join(c) or "default"))
+            .to_csv(index=False))
 
 
 if __name__ == "__main__":
