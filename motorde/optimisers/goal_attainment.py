@@ -2,18 +2,20 @@
 
     min_{p, lambda} lambda  s.t.  g(p) <= 0,  Phi_i(p)/W_i - w_i lambda - Phi_i^d <= 0.
 
-Variables are scaled to the box, v = (p - lower)/(upper - lower), because p mixes teeth
-(~30) and metres (~0.002) and SLSQP's line search and BFGS update are not scale-invariant.
+By default variables are scaled to the box, v = (p - lower)/(upper - lower), because p mixes
+teeth (~30) and metres (~0.002) and SLSQP's line search and BFGS update are not scale-invariant.
 Constraint rows are divided by CONSTRAINT_SCALE for the same reason. Gradients of Phi come
 from the sensitivity equations (28)-(29) (:meth:`CVTProblem.gradient`); those of g are
-analytic.
+analytic. :class:`SQPSettings` holds the other readings of a 2007 SQP run (no scaling, no box,
+finite differences, Matlab's limits, an ODE failure ending the run).
 
 Outcome (docs/reproduction-cvt.md, "converged / diverged", fixed before any run):
   converged  SLSQP exit mode 0 ("Optimization terminated successfully") AND the final p
              satisfies every g_k <= tol_feas * scale_k and both goal constraints within
              tol_feas, with finite objectives;
   diverged   anything else: iteration limit, line-search failure, incompatible constraints,
-             non-finite simulation, or a "successful" exit at an infeasible point.
+             non-finite simulation, or a "successful" exit at an infeasible point; under the
+             readings also an ODE failure (status -1) or the evaluation limit (status -2).
 """
 from __future__ import annotations
 
