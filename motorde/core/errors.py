@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from typing import Any
 
+SHORT_LIMIT = 80
+
 
 class UserError(Exception):
     """Any error caused by what the user asked for, not by a bug."""
@@ -16,6 +18,45 @@ class ConfigError(UserError):
         super().__init__(f"{path}: {_short(value)} is not valid; allowed: {allowed}")
 
 
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 80 else text[:77] + "..."
+def _short(value: Any, limit: int = SHORT_LIMIT) -> str:
+    """``repr(value)`` cut to ``limit`` characters, built piece by piece.
+
+    Never builds the whole repr first: a YAML alias bomb is a list whose full repr has
+    billions of characters (and a huge integer's repr raises ValueError), so the walk stops
+    as soon as ``limit`` characters are out.
+    """
+    parts: list[str] = []
+    budget = [limit + 4]
+
+    def put(text: str) -> bool:
+        parts.append(text[: budget[0]])
+        budget[0] -= len(text)
+        return budget[0] > 0
+
+    def walk(v: Any, depth: int) -> bool:
+        if depth > 20:
+            return put("...")
+        if isinstance(v, (list, tuple)):
+            opener, closer = ("[", "]") if isinstance(v, list) else ("(", ")")
+            if not put(opener):
+                return False
+            for i, item in enumerate(v):
+                if (i and not put(", ")) or not walk(item, depth + 1):
+                    return False
+            return put(closer)
+        if isinstance(v, dict):
+            if not put("{"):
+                return False
+            for i, (k, item) in enumerate(v.items()):
+                if (i and not put(", ")) or not walk(k, depth + 1) or not put(": ") or not walk(item, depth + 1):
+                    return False
+            return put("}")
+        if isinstance(v, str):
+            return put(repr(v[: budget[0] + 2]) if len(v) > budget[0] else repr(v))
+        if isinstance(v, int) and not isinstance(v, bool) and v.bit_length() > 200:
+            return put(f"<integer of about {int(v.bit_length() * 0.30103) + 1} digits>")
+        return put(repr(v))
+
+    walk(value, 0)
+    text = "".join(parts)
+    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -25,6 +25,7 @@ from motorde.analysis.indicators import hypervolume_2d, igd
 from motorde.core.errors import ConfigError
 from motorde.core.problem import VIOLATION_MEASURES, Population, evaluate_population
 from motorde.core.seeding import STREAM_OPTIMISER, run_generator
+from motorde.experiments.dc_motor import lp_weights_field
 from motorde.experiments.schema import Field, algorithm_entries, resolve
 from motorde.optimisers import registry
 from motorde.optimisers.archive import update_archive
@@ -48,7 +49,7 @@ SCHEMA = {
     "optimiser": {
         "NP": Field(int, 100, "Population / swarm size.", low=5, high=100000),
         "evaluations": Field(int, 10000, "Evaluation budget per run: NP initial + NP per generation, so "
-                             "G_max = evaluations / NP - 1.", low=10),
+                             "G_max = evaluations / NP - 1.", low=10, high=10**9),
         "violation_measure": Field(str, "magnitude", "Scalar violation of constrained benchmarks (sum of "
                                    "positive parts, or count of violated constraints).", choices=VIOLATION_MEASURES),
         "CR": Field(float, 0.8, "DE crossover rate (as in the DC-motor paper).", low=0.0, high=1.0),
@@ -62,7 +63,7 @@ SCHEMA = {
                                           choices=("r3", "best")),
     },
     "decision": {
-        "weights": Field(list, [0.8, 0.2], "L_p weights of the DE 'lp' ranking.", item=Field(float, 0.0), length=2),
+        "weights": lp_weights_field("L_p weights of the DE 'lp' ranking."),
         "eta": Field(float, 2.0, "L_p exponent of the DE 'lp' ranking.", low=1.0),
     },
 }
@@ -71,17 +72,25 @@ SCHEMA = {
 def resolve_algorithms(entries: list) -> list[dict]:
     """Validate ``algorithms:``; -> [{name, variants, params}] (variants per problem added by check)."""
     out = []
-    for path, name, entry in algorithm_entries(entries, ALGORITHMS, lambda _: {"name", "variants", "params"}):
+    keys = {"name", "variants", "params"}
+    for path, name, entry in algorithm_entries(entries, ALGORITHMS, lambda n: keys | {"de_variants"} if n == "mde" else keys):
         if name == "mde":
             from motorde.experiments.dc_motor import resolve_de_variants
-            de = resolve_de_variants(entry.get("variants"), path)
-            out.append({"name": name, "de_variants": de, "variants": [], "params": {}})
+            if "de_variants" in entry:  # the resolved form (resolved_config.yaml): variants are the built ones
+                de = resolve_de_variants(entry["de_variants"], path)
+                given = entry.get("variants")
+            else:
+                de, given = resolve_de_variants(entry.get("variants"), path), None
+            if entry.get("params"):
+                raise ConfigError(f"{path}.params", entry["params"], "no params for algorithm mde")
+            out.append({"name": name, "de_variants": de, "variants": [], "params": {}, _GIVEN: (path, given)})
         else:
-            if "variants" in entry:
-                raise ConfigError(f"{path}.variants", entry["variants"], f"no variants for algorithm {name}")
             params = resolve(registry.ONLINE_OPTIMISERS[name].params_schema, entry.get("params", {}), f"{path}.params")
-            out.append({"name": name, "variants": [], "params": params})
+            out.append({"name": name, "variants": [], "params": params, _GIVEN: (path, entry.get("variants"))})
     return out
+
+
+_GIVEN = "_given_variants"  # variants written in the config, compared with the built ones by check()
 
 
 def check(cfg: dict) -> None:
@@ -94,6 +103,10 @@ def check(cfg: dict) -> None:
     NP, budget = o["NP"], o["evaluations"]
     if budget % NP or budget // NP < 2:
         raise ConfigError("optimiser.evaluations", budget, f"a multiple of optimiser.NP = {NP}, at least {2 * NP}")
+    from motorde.experiments.config import check_resolved_copy, check_run_bytes
+    n_var = cfg["benchmark"]["n_var"]
+    # population, trials, archive and their objectives/constraints: ~8 (NP, n_var + 4) float64 blocks
+    check_run_bytes(8.0 * 8 * NP * (n_var + 4), "optimiser.NP", NP, f"8 arrays of NP x (n_var = {n_var}) numbers")
     problems = cfg["benchmark"]["problems"]
     for a, alg in enumerate(cfg["algorithms"]):
         if alg["name"] == "mde":
@@ -105,6 +118,8 @@ def check(cfg: dict) -> None:
                                 "F": v["F"], "K": v["K"]} for p in problems for v in alg["de_variants"]]
         else:
             alg["variants"] = [{"name": p, "problem": p} for p in problems]
+        path, given = alg.pop(_GIVEN, (f"algorithms[{a}]", None))
+        check_resolved_copy(f"{path}.variants", given, alg["variants"])
 
 
 def deterministic(cfg: dict, algorithm: str) -> bool:

@@ -3,11 +3,14 @@ from __future__ import annotations
 
 import copy
 import difflib
+import errno
 import hashlib
 import itertools
 import json
 import math
+import os
 import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,7 +22,7 @@ from motorde.experiments.families import FAMILY_MODULES, get_family
 from motorde.experiments.schema import REQUIRED, Field, resolve
 
 # Keys that choose *how* runs execute, never *what* they compute: left out of every hash.
-EXECUTION_KEYS = ("jobs", "backend", "scheduler", "out", "seeds", "description")
+EXECUTION_KEYS = ("jobs", "backend", "scheduler", "scheduler_timeout", "out", "seeds", "description")
 BACKENDS = ("loky", "threading", "sequential", "dask")
 
 # Bump when a change to the code alters results, so cached runs are recomputed.
@@ -29,8 +32,7 @@ RESULTS_VERSION = 1
 def common_schema(family_names: tuple[str, ...]) -> dict:
     return {
         "experiment": Field(str, REQUIRED, "Name of the experiment; results go to <out>/<experiment>/.",
-                            check=lambda s: None if s and s[0].isalnum() and all(c.isalnum() or c in "-_." for c in s)
-                            else "a name of letters, digits, '-', '_' or '.', starting with a letter or digit"),
+                            check=_experiment_name_problem),
         "family": Field(str, "dc_motor", "Which model family the experiment belongs to.", choices=family_names),
         "description": Field(str, "", "Free text."),
         "seeds": Field(int, 30, "Number of independent runs; run i uses SeedSequence child i.", low=1, high=100000),
@@ -41,6 +43,8 @@ def common_schema(family_names: tuple[str, ...]) -> dict:
                       check=lambda n: "a positive number of workers, or -1 for all cores" if n == 0 else None),
         "backend": Field(str, "loky", "joblib backend.", choices=BACKENDS),
         "scheduler": Field(str, None, "Dask scheduler address for backend dask.", nullable=True),
+        "scheduler_timeout": Field(float, 5.0, "Seconds to wait for the Dask scheduler before giving up "
+                                   "(exit 2, one line).", low=0.1, high=3600.0),
         "out": Field(str, "results", "Results directory."),
         "algorithms": Field(list, REQUIRED, "Algorithms (and their variants) to run."),
         "sweep": Field(dict, {}, "Grid of config keys to sweep: {dotted.key: [values]}; every point of the "
@@ -48,20 +52,219 @@ def common_schema(family_names: tuple[str, ...]) -> dict:
     }
 
 
-def load_yaml(path: str | Path) -> dict:
+# --- size limits of a run (checked by every family, documented in docs/reliability.md) ---------
+#
+# Far above every shipped config (the largest has 5000 time steps and allocates a few MB per run)
+# and below what overflows an int, exhausts memory or makes a single run take years.
+MAX_STEPS = 1_000_000             # simulated time steps t_final / dt of one run
+MAX_RUN_BYTES = 1 << 30           # estimated array memory of one run (1 GiB)
+MAX_RUNS = 200_000                # runs of one `motorde run` (all sweep points)
+MAX_NAME_LENGTH = 150             # characters of an experiment name (= the longest sweep point name)
+
+
+def check_time_grid(dt: float, t_final: float, where: str = "plant") -> int:
+    """The number of steps t_final / dt, or ConfigError when it is not finite or above MAX_STEPS."""
+    steps = t_final / dt
+    if not math.isfinite(steps) or steps > MAX_STEPS:
+        shown = "inf" if not math.isfinite(steps) else f"{steps:.3g}"
+        raise ConfigError(f"{where}.t_final", t_final, f"at most MAX_STEPS = {MAX_STEPS} time steps of "
+                          f"{where}.dt = {dt:g} (t_final / dt = {shown}); raise dt or lower t_final")
+    return int(round(steps))
+
+
+def check_run_bytes(estimate: float, path: str, value: Any, what: str) -> None:
+    """ConfigError when a run's estimated array memory is above MAX_RUN_BYTES."""
+    if not math.isfinite(estimate) or estimate > MAX_RUN_BYTES:
+        raise ConfigError(path, value, f"a run that allocates at most MAX_RUN_BYTES = {MAX_RUN_BYTES >> 20} MiB "
+                          f"(this one needs about {estimate / 2**20:.3g} MiB for {what})")
+
+
+def check_run_count(points: list["SweepPoint"]) -> None:
+    """ConfigError when the batch has more than MAX_RUNS runs (counted without expanding them)."""
+    total = 0
+    for p in points:
+        fam = get_family(p.cfg["family"])
+        for a in p.cfg["algorithms"]:
+            total += len(a["variants"]) * (1 if fam.deterministic(p.cfg, a["name"]) else p.cfg["seeds"])
+        if total > MAX_RUNS:
+            break
+    if total > MAX_RUNS:
+        raise ConfigError("seeds", points[0].cfg["seeds"], f"a batch of at most MAX_RUNS = {MAX_RUNS} runs "
+                          f"(sweep points x variants x seeds; this one has more than {MAX_RUNS})")
+
+
+def _experiment_name_problem(s: str) -> str | None:
+    if len(s) > MAX_NAME_LENGTH:
+        return f"a name of at most {MAX_NAME_LENGTH} characters (this one has {len(s)})"
+    if s and s[0].isascii() and s[0].isalnum() and all(c.isascii() and (c.isalnum() or c in "-_.=") for c in s):
+        return None
+    return "a name of ASCII letters, digits, '-', '_', '.' or '=', starting with a letter or digit"
+
+
+def check_resolved_copy(path: str, given: Any, built: Any) -> None:
+    """A family's resolved ``algorithms`` entry fed back as config (from resolved_config.yaml) may
+    keep the keys the family derives itself (the variants it builds, its params), provided they are
+    what it would build; anything else is a ConfigError naming ``path``."""
+    if given is not None and json.dumps(given, sort_keys=True, default=str) != json.dumps(built, sort_keys=True, default=str):
+        raise ConfigError(path, given, "the value this family derives itself (from resolved_config.yaml), "
+                          "or leave the key out")
+
+
+# --- loading: limits that keep `validate` fast and finite on any input ------------------------
+#
+# Shipped configs are a few KB, a few levels deep and a few hundred nodes; the limits are far above
+# that and far below what makes the YAML parser or the checks slow (docs/reliability.md).
+MAX_CONFIG_BYTES = 256 * 1024     # file size
+MAX_YAML_DEPTH = 64               # nesting of mappings / lists
+MAX_YAML_NODES = 200_000          # nodes after alias expansion (an "alias bomb" has billions)
+
+# YAML 1.1 reads 5e-3 and 1.0e9 as strings (its floats need a dot and a signed exponent); YAML 1.2
+# and every user read them as numbers.
+_FLOAT_12 = re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$")
+
+
+class _LimitError(Exception):
+    """A limit of the loader was hit; the message says which (turned into a UserError)."""
+
+
+class _ConfigLoader(yaml.SafeLoader):
+    """SafeLoader with a depth limit, an expanded-size limit, duplicate keys refused and YAML 1.2
+    exponent floats."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        self._depth += 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                mark = self.peek_event().start_mark
+                raise _LimitError(f"nested more than {MAX_YAML_DEPTH} levels deep (line {mark.line + 1})")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def compose_document(self):
+        node = super().compose_document()
+        _check_expanded_size(node)
+        return node
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node)
+                except TypeError:  # an unhashable key: SafeLoader reports it
+                    continue
+                if first is not key_node:
+                    raise _LimitError(f"key {key!r} given twice (lines {first.start_mark.line + 1} and "
+                                      f"{key_node.start_mark.line + 1})")
+        return super().construct_mapping(node, deep=deep)
+
+
+_ConfigLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+0123456789."))
+
+
+def _check_expanded_size(root) -> None:
+    """Count the nodes ``root`` stands for with every alias expanded, without expanding them
+    (each shared node is counted once per use, its size computed once)."""
+    sizes: dict[int, int] = {}
+    pending = object()
+    stack = [(root, False)]
+    while stack:
+        node, children_done = stack.pop()
+        nid = id(node)
+        if children_done:
+            kids = _children(node)
+            sizes[nid] = 1 + sum(sizes[id(k)] for k in kids)
+            if sizes[nid] > MAX_YAML_NODES:
+                raise _LimitError(f"more than {MAX_YAML_NODES} values once its aliases (*name) are expanded")
+            continue
+        if nid in sizes:
+            if sizes[nid] is pending:
+                raise _LimitError("an alias (*name) refers to the list or mapping that contains it")
+            continue
+        sizes[nid] = pending  # type: ignore[assignment]
+        stack.append((node, True))
+        stack.extend((k, False) for k in _children(node) if id(k) not in sizes or sizes[id(k)] is pending)
+
+
+def _children(node) -> list:
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    return []
+
+
+_OPEN_ERRORS = {errno.ENOENT: "file not found", errno.ELOOP: "a symbolic link loop",
+                errno.EACCES: "permission denied (not readable)", errno.EPERM: "permission denied",
+                errno.ENAMETOOLONG: "file name too long", errno.ENOTDIR: "a part of the path is not a folder"}
+
+
+def _os_problem(exc: OSError) -> str:
+    return _OPEN_ERRORS.get(exc.errno, f"cannot be read ({exc.strerror or type(exc).__name__})")
+
+
+def read_config_text(path: str | Path) -> str:
+    """The text of a config file, refusing what is not a small regular text file (UserError)."""
     p = Path(path)
-    if not p.exists():
-        raise UserError(f"config {p}: file not found")
-    if p.is_dir():
-        raise UserError(f"config {p}: is a directory, expected a YAML file")
     try:
-        data = yaml.safe_load(p.read_text())
+        st = os.stat(p)
+    except OSError as exc:
+        raise UserError(f"config {p}: {_os_problem(exc)}") from None
+    except ValueError:  # a NUL in the path
+        raise UserError(f"config {p!r}: not a valid file name") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise UserError(f"config {p}: is a directory, expected a YAML file")
+    if not stat.S_ISREG(st.st_mode):
+        kind = ("a FIFO (named pipe)" if stat.S_ISFIFO(st.st_mode) else "a socket" if stat.S_ISSOCK(st.st_mode)
+                else "a device" if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode) else "not a regular file")
+        raise UserError(f"config {p}: is {kind}, expected a regular YAML file")
+    if st.st_size > MAX_CONFIG_BYTES:
+        raise UserError(f"config {p}: {st.st_size} bytes; allowed: at most {MAX_CONFIG_BYTES} bytes "
+                        f"({MAX_CONFIG_BYTES // 1024} KiB)")
+    try:
+        # O_NONBLOCK: if the file was swapped for a FIFO since the stat, open must not wait for a writer
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
+        with os.fdopen(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+                raise UserError(f"config {p}: not a regular file")
+            data = fh.read(MAX_CONFIG_BYTES + 1)
+    except OSError as exc:
+        raise UserError(f"config {p}: {_os_problem(exc)}") from None
+    if len(data) > MAX_CONFIG_BYTES:
+        raise UserError(f"config {p}: more than {MAX_CONFIG_BYTES} bytes; allowed: at most {MAX_CONFIG_BYTES}")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise UserError(f"config {p}: not a text file (not UTF-8)") from None
+
+
+def parse_config_text(text: str, where: str) -> Any:
+    """Parse YAML text under the loader limits; UserError naming ``where`` on any problem."""
+    loader = _ConfigLoader(text)
+    try:
+        return loader.get_single_data()
+    except _LimitError as exc:
+        raise UserError(f"config {where}: {exc}") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
-        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-        raise UserError(f"config {p}: not valid YAML{where}") from None
-    except UnicodeDecodeError:
-        raise UserError(f"config {p}: not a text file") from None
+        at = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        raise UserError(f"config {where}: not valid YAML{at}") from None
+    except RecursionError:  # a safety net: the depth limit should catch this first
+        raise UserError(f"config {where}: nested too deeply") from None
+    finally:
+        loader.dispose()
+
+
+def load_yaml(path: str | Path) -> dict:
+    """A config file as a mapping (UserError / ConfigError on any problem, never a traceback)."""
+    p = Path(path)
+    data = parse_config_text(read_config_text(p), str(p))
     if not isinstance(data, dict):
         raise ConfigError("<config>", type(data).__name__, "a YAML mapping of keys at the top level")
     return data
@@ -109,16 +312,19 @@ def resolve_points(raw: dict) -> tuple[dict, list["SweepPoint"]]:
     config itself, no labels); with one, every grid point, each resolved on its own.
     """
     raw = copy.deepcopy(raw)
+    # resolved_config.yaml of a sweep point records its labels: informational, never part of a key
+    if "sweep_point" in raw and isinstance(raw.get("sweep_point"), dict):
+        raw.pop("sweep_point")
     cfg = _resolve_one(raw)
-    if not cfg["sweep"]:
-        return cfg, [SweepPoint(cfg["experiment"], {}, cfg)]
-    return cfg, expand_sweep(raw, cfg)
+    points = expand_sweep(raw, cfg) if cfg["sweep"] else [SweepPoint(cfg["experiment"], {}, cfg)]
+    check_run_count(points)
+    return cfg, points
 
 
 # --- parameter sweeps ---------------------------------------------------------------------------
 
 NOT_SWEEPABLE = set(EXECUTION_KEYS) | {"experiment", "family", "sweep", "algorithms"}
-MAX_SWEEP_POINTS = 100_000
+MAX_SWEEP_POINTS = 10_000  # each point is resolved on its own: ~1 ms each
 _INDEXED = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
 
@@ -245,8 +451,8 @@ def _safe(text: str) -> str:
 def point_name(experiment: str, items: list[tuple[str, Any]]) -> str:
     """Stable, filesystem-safe name of a sweep point: experiment__key=value__key=value."""
     name = _safe("__".join([experiment] + [f"{k}={value_slug(v)}" for k, v in items]))
-    if len(name) > 150:
-        name = name[:130] + "__" + hashlib.sha256(name.encode()).hexdigest()[:12]
+    if len(name) > MAX_NAME_LENGTH:
+        name = name[:MAX_NAME_LENGTH - 20] + "__" + hashlib.sha256(name.encode()).hexdigest()[:12]
     return name
 
 

@@ -12,6 +12,7 @@ wall_seconds. The runner puts experiment/algorithm/variant/seed first, provenanc
 from __future__ import annotations
 
 import json
+import math
 import time
 from functools import lru_cache
 from importlib import resources
@@ -133,13 +134,17 @@ def _ga_variants(protocol: str, n_random: int) -> list[dict]:
 
 
 def _allowed_algorithm_keys(name: str) -> set[str]:
-    return {"name", "protocols", "n_random"} if name == "goal_attainment" else {"name"}
+    # params and variants: only as resolved_config.yaml writes them (checked against what is built)
+    return ({"name", "protocols", "n_random"} if name == "goal_attainment" else {"name"}) | {"params", "variants"}
 
 
 def resolve_algorithms(entries: list) -> list[dict]:
     out = []
     for path, name, entry in algorithm_entries(entries, ALGORITHMS, _allowed_algorithm_keys):
+        given = entry.get("params")
         if name == "goal_attainment":
+            if isinstance(given, dict) and "protocols" not in entry and "n_random" not in entry:
+                entry = {**entry, **{k: v for k, v in given.items() if k in ("protocols", "n_random")}}
             protocols = entry.get("protocols", ["table_II"])
             if not isinstance(protocols, list) or not protocols:
                 raise ConfigError(f"{path}.protocols", protocols, "a non-empty list of " + ", ".join(PROTOCOLS))
@@ -155,6 +160,9 @@ def resolve_algorithms(entries: list) -> list[dict]:
                         "variants": [v for pr in protocols for v in _ga_variants(pr, n_random)]})
         else:
             out.append({"name": name, "params": {}, "variants": [{"name": "rand/1/bin"}]})
+        from motorde.experiments.config import check_resolved_copy
+        check_resolved_copy(f"{path}.params", given, out[-1]["params"])
+        check_resolved_copy(f"{path}.variants", entry.get("variants"), out[-1]["variants"])
     names = [a["name"] for a in out]
     if len(set(names)) != len(names):
         raise ConfigError("algorithms", names, "each algorithm at most once (list goal-attainment protocols "
@@ -167,6 +175,8 @@ def check(cfg: dict) -> None:
     for j, (a, b) in enumerate(zip(lo, hi)):
         if not a < b:
             raise ConfigError(f"bounds.upper[{j}]", b, f"a value > bounds.lower[{j}] = {a:g}")
+        if not math.isfinite(b - a):  # the DE's differences would overflow
+            raise ConfigError(f"bounds.upper[{j}]", b, f"a value whose distance to bounds.lower[{j}] is finite")
     for key in ("F_range", "CR_range"):
         a, b = cfg["optimiser"][key]
         if not a <= b:
@@ -177,6 +187,8 @@ def check(cfg: dict) -> None:
         raise ConfigError("optimiser.CR_range", cfg["optimiser"]["CR_range"], "values in [0, 1]")
     if cfg["plant"]["t_final"] < 10 * cfg["plant"]["dt"]:
         raise ConfigError("plant.dt", cfg["plant"]["dt"], "at most t_final / 10")
+    from motorde.experiments.config import check_time_grid
+    check_time_grid(cfg["plant"]["dt"], cfg["plant"]["t_final"])
 
 
 def deterministic(cfg: dict, algorithm: str) -> bool:

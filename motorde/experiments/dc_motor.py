@@ -10,6 +10,7 @@ afterwards a window problem is solved and u_{k+1} is computed (lines 7-30).
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -35,22 +36,43 @@ def _vec(n: int, doc: str, default) -> Field:
     return Field(list, default, doc, item=Field(float, 0.0), length=n)
 
 
+def lp_weights_field(doc: str, default=(0.8, 0.2)) -> Field:
+    """L_p weights (w1, w2) of eq. 27: non-negative and not both zero (all-zero weights rank every
+    candidate alike, so the choice would silently become the first non-dominated member)."""
+    return Field(list, list(default), doc, item=Field(float, 0.0, low=0.0), length=2,
+                 check=lambda w: None if sum(w) > 0 else "two weights >= 0, not both 0")
+
+
+# Bounds far beyond any motor parameter make p_max - p_min, the DE differences and the control law
+# overflow float64 (NaN candidates, RuntimeWarnings); 1e9 is ~1e6 times the widest paper bound.
+BOUND_LIMIT = 1e9
+
+
+def _bound_vec(doc: str, default) -> Field:
+    return Field(list, default, doc, item=Field(float, 0.0, low=-BOUND_LIMIT, high=BOUND_LIMIT), length=6)
+
+
 def _positive(doc: str, default: float) -> Field:
     return Field(float, default, doc, low=0.0, low_open=True)
 
 
-def _variant_entry_check(v) -> str | None:
+def _variant_entry_problem(v) -> tuple[str, object, str] | None:
+    """(sub-path, value, what is allowed) of the first problem of one ``variants`` entry, or None."""
     if not isinstance(v, dict):
-        return "a mapping with keys name, F, K"
+        return "", v, "a mapping with keys name, F, K"
     unknown = set(v) - {"name", "F", "K"}
     if unknown:
-        return f"variant keys name, F, K (unknown: {', '.join(sorted(map(str, unknown)))})"
-    if v.get("name") not in VARIANTS:
-        return "variant name one of " + ", ".join(VARIANTS)
+        first = sorted(map(str, unknown))[0]
+        return f".{first}", "(unknown key)", "variant keys name, F, K"
+    if not isinstance(v.get("name"), str) or v.get("name") not in VARIANTS:
+        return ".name", v.get("name"), "one of " + ", ".join(VARIANTS)
     for key in ("F", "K"):
-        val = v.get(key, 0.0 if key == "K" else None)
-        if not isinstance(val, (int, float)) or isinstance(val, bool) or not (0.0 < val <= 2.0 or (key == "K" and val == 0.0)):
-            return f"{key} a number in (0, 2]"
+        if key == "F" and key not in v:
+            return ".F", "(missing)", "F, a number in (0, 2]"
+        val = v.get(key, 0.0)
+        ok = isinstance(val, (int, float)) and not isinstance(val, bool) and (0.0 < val <= 2.0 or (key == "K" and val == 0.0))
+        if not ok:
+            return f".{key}", val, "a number in (0, 2]" if key == "F" else "a number in [0, 2]"
     return None
 
 
@@ -60,10 +82,10 @@ def resolve_de_variants(variants, path: str) -> list[dict]:
         raise ConfigError(f"{path}.variants", variants, "a non-empty list of {name, F, K}")
     resolved = []
     for j, v in enumerate(variants):
-        problem = _variant_entry_check(v)
+        problem = _variant_entry_problem(v)
         if problem:
-            bad = v.get("name") if isinstance(v, dict) and v.get("name") not in VARIANTS else v
-            raise ConfigError(f"{path}.variants[{j}]", bad, problem)
+            sub, bad, allowed = problem
+            raise ConfigError(f"{path}.variants[{j}]{sub}", bad, allowed)
         resolved.append({"name": v["name"], "F": float(v["F"]), "K": float(v.get("K", 0.0))})
     names = [v["name"] for v in resolved]
     if len(set(names)) != len(names):
@@ -109,8 +131,8 @@ SCHEMA = {
                               "eq. (28) or the raw candidate's (reading note 3).", choices=("applied", "raw")),
     },
     "bounds": {
-        "p_min": _vec(6, "Lower design bounds p_MIN, Sec. IV.", [0.0, 0.0, 0.0, 0.0, 0.0, -150.0]),
-        "p_max": _vec(6, "Upper design bounds p_MAX, Sec. IV.", [2.0, 1200.0, 5.0, 100.0, 10.0, 150.0]),
+        "p_min": _bound_vec("Lower design bounds p_MIN, Sec. IV.", [0.0, 0.0, 0.0, 0.0, 0.0, -150.0]),
+        "p_max": _bound_vec("Upper design bounds p_MAX, Sec. IV.", [2.0, 1200.0, 5.0, 100.0, 10.0, 150.0]),
     },
     "optimiser": {
         "NP": Field(int, 25, "Population size NP, Sec. IV (each variant needs enough members for its "
@@ -149,7 +171,7 @@ SCHEMA = {
                       choices=("lp", "min_j1")),
         "set": Field(str, "archive", "Set the choice is made from when the memory is on (note 7/12).",
                      choices=("archive", "population")),
-        "weights": _vec(2, "L_p weights w = (w1, w2), Sec. III.B.3.", [0.8, 0.2]),
+        "weights": lp_weights_field("L_p weights w = (w1, w2), Sec. III.B.3."),
         "eta": Field(float, 2.0, "L_p exponent eta.", low=1.0),
     },
     "filter": {
@@ -354,15 +376,40 @@ def summarise_run(cfg: dict, algorithm: str, t: np.ndarray, x: np.ndarray, y: np
 
 # --- family interface used by the runner ------------------------------------------------------
 
+def run_bytes_estimate(cfg: dict) -> float:
+    """Bytes of the arrays one closed-loop run allocates (an upper estimate, either engine).
+
+    Trajectories: t, x, y, u, p_applied, p_raw, p_true and the window diagnostics, 32 float64 per
+    step; a window evaluation: states and sensitivities of up to 2 NP candidates over dw / dt + 1
+    samples (xb (N, m+1, 3) and S (N, m+1, 6, 3) of dc_window, 24 float64 per candidate sample).
+    """
+    pl = cfg["plant"]
+    n = pl["t_final"] / pl["dt"]
+    m = cfg["window"]["dw"] / pl["dt"]
+    return 8.0 * (32.0 * (n + 1) + 24.0 * 2 * cfg["optimiser"]["NP"] * (m + 1))
+
+
 def check(cfg: dict) -> None:
-    """Cross-field checks beyond single keys; raises ConfigError."""
-    from motorde.core.errors import ConfigError
+    """Cross-field checks beyond single keys and the run-size limits; raises ConfigError."""
+    from motorde.experiments.config import check_run_bytes, check_time_grid
     pl, wn = cfg["plant"], cfg["window"]
     ratio = wn["dw"] / pl["dt"]
-    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise ConfigError("window.dw", wn["dw"], f"a whole multiple of plant.dt = {pl['dt']:g}")
     if pl["t_final"] <= wn["dw"]:
         raise ConfigError("plant.t_final", pl["t_final"], f"a value greater than window.dw = {wn['dw']:g}")
+    n = check_time_grid(pl["dt"], pl["t_final"])
+    t_start = cfg["metrics"]["t_start"]
+    if math.ceil(t_start / pl["dt"] - 1e-9) > n:  # the same k0 as summarise_run: at least one error sample
+        raise ConfigError("metrics.t_start", t_start, f"a value at most the last sample time n dt = {n * pl['dt']:g} "
+                          f"of plant.t_final = {pl['t_final']:g} (errors are averaged over [t_start, t_final])")
+    t_on, t_off = pl["load_window"]
+    if not t_on < t_off:
+        raise ConfigError("plant.load_window", pl["load_window"], "[t_on, t_off] with t_on < t_off "
+                          "(for no load set plant.load: 0)")
+    # with at most MAX_STEPS steps the trajectories stay below 256 MB: only NP x dw/dt can go beyond
+    check_run_bytes(run_bytes_estimate(cfg), "optimiser.NP", cfg["optimiser"]["NP"],
+                    f"2 NP candidates x window.dw / plant.dt = {round(ratio)} samples per window evaluation")
     ct = cfg["controller"]
     if ct["u_min"] >= ct["u_max"]:
         raise ConfigError("controller.u_min", ct["u_min"], f"a value below controller.u_max = {ct['u_max']:g}")

@@ -22,9 +22,12 @@ def resolve_algorithms(entries: list) -> list[dict]:
     for path, name, entry in algorithm_entries(entries, names, lambda _: {"name", "variants", "params"}):
         if name == "mde":
             resolved = dc_motor.resolve_de_variants(entry.get("variants"), path)
+            if entry.get("params"):  # only the resolved form's empty params (DE settings live in optimiser:)
+                raise ConfigError(f"{path}.params", entry["params"], "no params for algorithm mde "
+                                  "(its settings are under optimiser:)")
             out.append({"name": name, "variants": resolved, "params": {}})
         else:
-            if "variants" in entry:
+            if "variants" in entry and entry["variants"] != [{"name": name}]:  # [{name}]: resolved_config.yaml
                 raise ConfigError(f"{path}.variants", entry["variants"], f"no variants for algorithm {name}")
             params = entry.get("params", {})
             if name in registry.ONLINE_OPTIMISERS:

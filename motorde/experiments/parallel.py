@@ -35,10 +35,12 @@ def backend_session(cfg: dict) -> Iterator[None]:
     from distributed import Client
 
     try:
-        client = Client(cfg["scheduler"], timeout="20s", set_as_default=True)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise UserError(f"scheduler: cannot connect to {cfg['scheduler']!r} ({type(exc).__name__}: "
-                        f"{str(exc).splitlines()[0] if str(exc) else 'no answer'})") from None
+        client = Client(cfg["scheduler"], timeout=f"{cfg.get('scheduler_timeout', 5.0)}s", set_as_default=True)
+    except Exception as exc:  # noqa: BLE001 - whatever answers (or not) at that address, it is no scheduler
+        first = str(exc).splitlines()[0] if str(exc) else "no answer"
+        raise UserError(f"scheduler: cannot connect to {cfg['scheduler']!r} within "
+                        f"{cfg.get('scheduler_timeout', 5.0):g} s (scheduler_timeout; {type(exc).__name__}: "
+                        f"{first[:160]})") from None
     try:
         with parallel_config(backend="dask"):
             yield

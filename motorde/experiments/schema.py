@@ -68,7 +68,10 @@ def check_value(field: Field, value: Any, path: str) -> Any:
             allowed = "one of " + ", ".join(map(str, field.choices))
         raise ConfigError(path, value, allowed)
     if field.kind is float:
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:  # an integer beyond the float range
+            raise ConfigError(path, value, "a finite number") from None
         if not math.isfinite(value):
             raise ConfigError(path, value, "a finite number")
     if field.choices is not None and value not in field.choices:

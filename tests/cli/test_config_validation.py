@@ -40,7 +40,7 @@ CASES = [
     ("type-vector-length", _set(BASE, "plant.x0", [0.0, 0.0]), None, ["plant.x0", "exactly 3"]),
     ("type-section-as-list", _set(BASE, "plant", [1, 2]), None, ["plant", "a mapping"]),
     ("np-too-small-for-variant", _set(RAND2, "optimiser.NP", 4), None, ["optimiser.NP", "4"]),
-    ("F-zero", _set(BASE, "algorithms.0.variants.0.F", 0.0), None, ["algorithms[0].variants[0]", "F a number in (0, 2]"]),
+    ("F-zero", _set(BASE, "algorithms.0.variants.0.F", 0.0), None, ["algorithms[0].variants[0].F", "a number in (0, 2]"]),
     ("F-negative", _set(BASE, "algorithms.0.variants.0.F", -0.5), None, ["algorithms[0].variants[0]", "(0, 2]"]),
     ("CR-above-1", _set(BASE, "optimiser.CR", 1.5), None, ["optimiser.CR", "1.5", "[0, 1]"]),
     ("CR-below-0", _set(BASE, "optimiser.CR", -0.1), None, ["optimiser.CR", "-0.1", "[0, 1]"]),

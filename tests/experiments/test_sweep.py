@@ -110,8 +110,9 @@ def test_unique_leaf_name_is_accepted_and_ambiguous_one_is_not():
 
 
 def test_grid_point_invalid_only_in_combination():
-    raw = small_raw("sw", sweep={"plant.t_final": [0.15, 0.06], "window.dw": [0.05, 0.1]})
-    with pytest.raises(ConfigError, match=r"^sweep: 'sw__plant.t_final=0.06__window.dw=0.1'"):
+    # (t_f = 0.06 alone is now invalid: metrics.t_start = 0.1 must lie below it)
+    raw = small_raw("sw", sweep={"plant.t_final": [0.15, 0.12], "window.dw": [0.05, 0.13]})
+    with pytest.raises(ConfigError, match=r"^sweep: 'sw__plant.t_final=0.12__window.dw=0.13'"):
         resolve_points(raw)
 
 
