@@ -14,7 +14,9 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from motorde.core.errors import UserError
-from motorde_cli.errors import print_error
+from rich.markup import escape
+
+from motorde_cli.errors import one_line, print_error
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Reproduce the DC-motor on-line tuning and CVT concurrent design papers.")
@@ -41,6 +43,8 @@ def run(
     backend: Optional[str] = typer.Option(None, "--backend", help="joblib backend: loky, threading, sequential, dask."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (backend dask)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    dry_run: bool = typer.Option(False, "--dry-run", help="Validate and plan; print every run and whether it "
+                                 "is finished, to do or damaged; write nothing."),
 ) -> None:
     """Run every (sweep point, algorithm, variant, seed) of CONFIG, skipping finished runs.
 
@@ -49,6 +53,10 @@ def run(
     """
     from motorde.experiments.runner import BatchInterrupted, plan, run_experiment
 
+    if dry_run:
+        _dry_run(config, out=out, seeds=seeds, variant=variant, jobs=jobs, backend=backend, scheduler=scheduler,
+                 force=force)
+        return
     try:
         points = plan(config, variants=variant or None, out=out, seeds=seeds, jobs=jobs, backend=backend,
                       scheduler=scheduler)
@@ -68,7 +76,11 @@ def run(
             report = run_experiment(config, out=out, seeds=seeds, variants=variant or None, jobs=jobs, force=force,
                                     backend=backend, scheduler=scheduler, progress=progress)
         except UserError as exc:
+            bar.stop()
             fail(str(exc))
+        except OSError as exc:  # the runner turns write failures into UserErrors; this is the last net
+            bar.stop()
+            fail(f"{exc.filename or 'output'}: {exc.strerror or type(exc).__name__}")
         except BatchInterrupted as exc:
             r = exc.report
             bar.stop()
@@ -78,6 +90,8 @@ def run(
             raise typer.Exit(130)
         finally:
             signal.signal(signal.SIGTERM, previous)
+    for w in report.warnings:
+        console.print(f"[yellow]warning:[/] {escape(one_line(w))}", highlight=False, soft_wrap=True)
     where = report.out_dir / "runs.csv" if not report.points or len(report.points) == 1 else \
         f"{len(report.points)} sweep folders under {report.out_dir}"
     elsewhere = f" ({report.finished_elsewhere} by another process)" if report.finished_elsewhere else ""
@@ -89,31 +103,60 @@ def run(
         console.print(f"[yellow]warning:[/] {n} run(s) diverged (see the diverged column)", soft_wrap=True)
 
 
+def _dry_run(config: Path, *, out, seeds, variant, jobs, backend, scheduler, force) -> None:
+    """`motorde run --dry-run`: one line per run on stdout (status, folder/run id), a summary on stderr."""
+    from collections import Counter
+
+    from motorde.experiments.runner import dry_run as plan_dry
+
+    try:
+        rows = plan_dry(config, variants=variant or None, force=force, out=out, seeds=seeds, jobs=jobs,
+                        backend=backend, scheduler=scheduler)
+    except UserError as exc:
+        fail(str(exc))
+    stdout = Console(soft_wrap=True, highlight=False, markup=False)
+    for exp_dir, spec, status in rows:
+        stdout.print(one_line(f"{status.split(':')[0]:8} {exp_dir / 'runs' / spec.run_id}"
+                              + (f"  ({status.split(': ', 1)[1]})" if status.startswith("damaged") else "")))
+    counts = Counter(status.split(":")[0] for _, _, status in rows)
+    summary = ", ".join(f"{n} {k}" for k, n in sorted(counts.items())) or "no runs"
+    console.print(f"dry run: {len(rows)} run(s): {summary}; nothing written", highlight=False, markup=False,
+                  soft_wrap=True)
+
+
+def _validate_one(path: Path) -> str:
+    """The ok line for one config; UserError when it is invalid."""
+    from motorde.experiments.config import load_yaml
+    from motorde.experiments.cvt_calibration import is_calibration_config, resolve_calibration_config
+    from motorde.experiments.runner import plan
+
+    raw = load_yaml(path)
+    if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
+        resolve_calibration_config(raw)
+        return f"{path}: ok (cvt calibration)"
+    points = plan(raw)
+    n = sum(len(specs) for _, specs in points)
+    family = points[0][0].cfg["family"]
+    grid = f", {len(points)} sweep points" if len(points) > 1 or points[0][0].labels else ""
+    return f"{path}: ok ({family}, {n} runs{grid})"
+
+
 @app.command()
 def validate(configs: List[Path] = typer.Argument(..., help="Config files to check.")) -> None:
     """Check configs without running or writing anything; one line per error, exit 2 if any fails."""
-    from motorde.experiments.runner import plan
-
-    from motorde.experiments.config import load_yaml
-    from motorde.experiments.cvt_calibration import is_calibration_config, resolve_calibration_config
-
     failed = False
     for path in configs:
         try:
-            raw = load_yaml(path)
-            if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
-                resolve_calibration_config(raw)
-                console.print(f"{path}: ok (cvt calibration)", highlight=False, markup=False, soft_wrap=True)
-                continue
-            points = plan(path)
+            line = _validate_one(path)
         except UserError as exc:
             print_error(console, f"{path}: {exc}")
             failed = True
             continue
-        n = sum(len(specs) for _, specs in points)
-        family = points[0][0].cfg["family"]
-        grid = f", {len(points)} sweep points" if len(points) > 1 or points[0][0].labels else ""
-        console.print(f"{path}: ok ({family}, {n} runs{grid})", highlight=False, markup=False, soft_wrap=True)
+        except (RecursionError, MemoryError, OverflowError) as exc:  # a limit missed: still one line per file
+            print_error(console, f"{path}: internal error while checking ({type(exc).__name__}); please report it")
+            failed = True
+            continue
+        console.print(line, highlight=False, markup=False, soft_wrap=True)
     if failed:
         raise typer.Exit(2)
 
@@ -141,6 +184,10 @@ app.command()(stats)
 
 from motorde_cli.calibrate_cmd import calibrate  # noqa: E402
 app.command()(calibrate)
+
+
+from motorde_cli.doctor_cmd import doctor  # noqa: E402
+app.command()(doctor)
 
 
 def main() -> None:  # pragma: no cover - console entry

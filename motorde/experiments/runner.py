@@ -7,7 +7,9 @@ skipped unless ``force``. With a ``sweep:`` block every grid point is its own ex
 from __future__ import annotations
 
 import io
+import os
 import subprocess
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,8 +22,8 @@ import motorde
 from motorde.core.errors import UserError
 from motorde.experiments.config import SweepPoint, config_hash, load_yaml, resolve_points
 from motorde.experiments.families import get_family
-from motorde.experiments.store import (COMMON_COLUMNS, Claims, RunSpec, label_columns, run_key, store_run,
-                                       write_runs_csv)
+from motorde.experiments.store import (COMMON_COLUMNS, Claims, RunSpec, check_output_folder, label_columns,
+                                       remove_stale_files, run_key, run_problem, store_run, write_runs_csv)
 
 
 def expand(cfg: dict, n_seeds: int | None = None, variants: list[str] | None = None) -> list[RunSpec]:
@@ -59,9 +61,37 @@ def git_commit() -> str:
     return "unknown"
 
 
+_WATCHED_PARENT: list[int] = []
+WATCHDOG_SECONDS = 0.5
+
+
+def _watch_parent(parent: int) -> None:
+    """In a loky worker: exit as soon as the batch process that started it is gone.
+
+    A SIGKILLed ``motorde run`` cannot stop its workers, and loky's own shutdown needs a living
+    parent; without this they would compute (and hold memory and cores) until their task ends.
+    The worker is then re-parented, so its parent pid changes.
+    """
+    if _WATCHED_PARENT:
+        return
+    _WATCHED_PARENT.append(parent)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(WATCHDOG_SECONDS)
+        os._exit(70)
+
+    threading.Thread(target=watch, name="motorde-parent-watchdog", daemon=True).start()
+
+
 def compute_run(cfg: dict, spec: RunSpec, provenance: dict, labels: dict | None = None,
-                tag: int = 0) -> tuple[int, dict, bytes]:
-    """Worker entry point: run one spec; return (tag, result row, npz bytes). Writes nothing."""
+                tag: int = 0, parent: int | None = None) -> tuple[int, dict, bytes]:
+    """Worker entry point: run one spec; return (tag, result row, npz bytes). Writes nothing.
+
+    ``parent``: pid of the batch process when this runs in a local worker process (loky); the
+    worker then exits when that process dies (:func:`_watch_parent`)."""
+    if parent is not None and parent != os.getpid():
+        _watch_parent(parent)
     fam = get_family(spec.family)
     row, arrays = fam.execute(cfg, spec.algorithm, spec.variant, spec.seed)
     full = {"experiment": spec.experiment, "algorithm": spec.algorithm["name"], "variant": spec.variant["name"],
@@ -91,6 +121,7 @@ class BatchReport:
     finished_elsewhere: int = 0          # runs another process finished while this batch ran
     points: list = field(default_factory=list)  # per sweep point: (name, labels, out_dir, rows)
     interrupted: bool = False
+    warnings: list = field(default_factory=list)  # damaged runs found (and recomputed)
 
 
 class BatchInterrupted(KeyboardInterrupt):
@@ -128,6 +159,33 @@ def plan(config: dict | str | Path, variants: list[str] | None = None, **overrid
 CSV_REFRESH_SECONDS = 1.0
 
 
+def run_status(exp_dir: Path, spec: RunSpec, force: bool = False) -> str:
+    """'finished', 'todo', 'forced' or 'damaged: <what>' for one planned run (reads, never writes)."""
+    problem = run_problem(exp_dir, spec)
+    if force:
+        return "forced"
+    if problem is None:
+        return "finished"
+    return "todo" if problem == "absent" else f"damaged: {problem}"
+
+
+def dry_run(config: dict | str | Path, *, variants: list[str] | None = None, force: bool = False,
+            **overrides) -> list[tuple[Path, RunSpec, str]]:
+    """What `motorde run` would do: (experiment folder, run, :func:`run_status`) for every run.
+    Validates like a real run and writes nothing."""
+    _, points = prepare_points(config, **overrides)
+    return [(Path(p.cfg["out"]) / p.name, spec, run_status(Path(p.cfg["out"]) / p.name, spec, force))
+            for p in points for spec in expand(p.cfg, variants=variants)]
+
+
+def _storage_error(exc: OSError, executed: int) -> UserError:
+    """One line for a write that failed mid-batch (full disk, folder removed, ...)."""
+    what = exc.strerror or type(exc).__name__
+    where = f" {exc.filename}" if exc.filename else ""
+    return UserError(f"cannot write{where} ({what}); {executed} run(s) of this batch were stored and are kept; "
+                     "fix the output folder (free space, permissions) and run the same command again to resume")
+
+
 def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: int | None = None,
                    variants: list[str] | None = None, jobs: int | None = None, force: bool = False,
                    backend: str | None = None, scheduler: str | None = None,
@@ -148,11 +206,16 @@ def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: 
     check_backend(base)
     provenance = {"motorde_version": motorde.__version__, "git_commit": git_commit()}
     todo: list[tuple[int, RunSpec]] = []
+    warnings: list[str] = []
     total = 0
     for i, (p, exp_dir, specs) in enumerate(plans):
         total += len(specs)
-        done_ids = set() if force else {q.stem for q in (exp_dir / "runs").glob("*.json")}
-        todo += [(i, s) for s in specs if s.run_id not in done_ids]
+        for s in specs:
+            status = run_status(exp_dir, s, force)
+            if status.startswith("damaged"):
+                warnings.append(f"damaged run {exp_dir / 'runs' / s.run_id}: {status[len('damaged: '):]}; recomputed")
+            if status != "finished":
+                todo.append((i, s))
     claims = Claims(force)
     state = {"executed": 0, "elsewhere": 0, "done": 0, "last_csv": time.monotonic()}
     dirty: set[int] = set()
@@ -175,7 +238,7 @@ def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: 
                 tick(f"{spec.algorithm['name']} {spec.variant['name']} seed {spec.seed} (finished elsewhere)")
             else:
                 claimed.append((i, spec))
-                yield p.cfg, spec, prov[i], p.labels, len(claimed) - 1
+                yield p.cfg, spec, prov[i], p.labels, len(claimed) - 1, watch
 
     def refresh(force_all: bool = False) -> None:
         which = range(len(plans)) if force_all else sorted(dirty)
@@ -186,13 +249,16 @@ def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: 
         state["last_csv"] = time.monotonic()
 
     claimed: list[tuple[int, RunSpec]] = []
+    watch = os.getpid() if base["backend"] == "loky" and base["jobs"] != 1 else None
+    failure: OSError | None = None
     if progress:
         progress(0, len(todo), "")
     interrupted = False
     try:
         with backend_session(base):
-            for exp_dir in {str(e) for _, e, _ in plans}:
-                Path(exp_dir).mkdir(parents=True, exist_ok=True)
+            for exp_dir in dict.fromkeys(e for _, e, _ in plans):
+                check_output_folder(exp_dir)  # before anything is computed: a bad folder costs nothing
+                remove_stale_files(exp_dir)
             for passno in (0, 1):
                 items = todo if passno == 0 else list(deferred)
                 if passno == 1:
@@ -210,15 +276,23 @@ def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: 
                         refresh()
     except KeyboardInterrupt:
         interrupted = True
+    except OSError as exc:  # a write failed (full disk, ...): keep what is stored, say so in one line
+        failure = exc
     finally:
         claims.release_all()
     frames, point_rows = [], []
     for i, (p, exp_dir, _) in enumerate(plans):
         if not exp_dir.exists() and interrupted:
             continue
-        df = write_runs_csv(p.cfg, exp_dir, p.labels)
+        try:
+            df = write_runs_csv(p.cfg, exp_dir, p.labels)
+        except OSError as exc:
+            failure = failure or exc
+            continue
         frames.append(df)
         point_rows.append((p.name, p.labels, exp_dir, len(df)))
+    if failure is not None and not interrupted:
+        raise _storage_error(failure, state["executed"])
     if len(plans) == 1:
         frame, out_dir = (frames[0] if frames else pd.DataFrame(columns=COMMON_COLUMNS)), plans[0][1]
     else:
@@ -227,7 +301,8 @@ def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: 
         out_dir = Path(base["out"])
     report = BatchReport(base["experiment"], out_dir, total, total - len(todo) + state["elsewhere"],
                          state["executed"], frame, time.perf_counter() - t0,
-                         finished_elsewhere=state["elsewhere"], points=point_rows, interrupted=interrupted)
+                         finished_elsewhere=state["elsewhere"], points=point_rows, interrupted=interrupted,
+                         warnings=warnings)
     if interrupted:
         raise BatchInterrupted(report)
     return report

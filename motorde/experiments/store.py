@@ -16,11 +16,15 @@ store is :mod:`motorde.experiments.runner`.
 from __future__ import annotations
 
 import contextlib
+import csv
 import fcntl
+import io
 import json
 import os
+import stat
 import tempfile
 import threading
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
@@ -29,6 +33,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from motorde.core.errors import UserError
 from motorde.experiments.config import EXECUTION_KEYS, RESULTS_VERSION, stable_hash
 
 COMMON_COLUMNS = ["experiment", "algorithm", "variant", "seed"]
@@ -58,11 +63,24 @@ def run_key(cfg: dict, algorithm: dict, variant: dict, seed: int) -> str:
                         "seed": int(seed)})
 
 
+def _current_umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+# mkstemp creates 0600 files whatever the umask; results are shared, so they get the mode an
+# ordinary open() would give (0666 minus the umask, read when the module loads)
+FILE_MODE = 0o666 & ~_current_umask()
+TMP_SUFFIX = ".tmp"
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write via a temp file in the same folder, then os.replace: readers never see half a file."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=TMP_SUFFIX)
     try:
+        os.fchmod(fd, FILE_MODE)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -82,6 +100,48 @@ def _json_default(o):
     if isinstance(o, np.bool_):
         return bool(o)
     raise TypeError(type(o))
+
+
+def run_problem(exp_dir: Path, spec: RunSpec) -> str | None:
+    """Why the stored run ``spec`` is not finished ("absent", or what is damaged), None if finished.
+
+    Finished means: the json parses to a row whose run_key is ``spec.key`` and the npz is a whole
+    zip archive (every member's CRC checks). A run killed between its two writes, a file cut short
+    by a full disk or a crash of the machine, or one overwritten by hand is therefore recomputed.
+    """
+    runs = Path(exp_dir) / "runs"
+    jpath, npath = runs / f"{spec.run_id}.json", runs / f"{spec.run_id}.npz"
+    if not os.path.lexists(jpath):
+        return "absent"
+    return damage(jpath, npath, spec.key)
+
+
+def damage(jpath: Path, npath: Path, key: str | None = None) -> str | None:
+    """What is wrong with a stored run's json/npz pair (None when whole); see :func:`run_problem`."""
+    try:
+        row = json.loads(jpath.read_bytes())
+    except (OSError, ValueError) as exc:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+        return f"json unreadable ({type(exc).__name__})"
+    if not isinstance(row, dict) or not isinstance(row.get("run_key"), str):
+        return "json holds no result row"
+    if (key is not None and row["run_key"] != key) or not jpath.name.endswith(f"__{row['run_key'][:12]}.json"):
+        return f"json holds another run (run_key {row['run_key'][:12]})"
+    problem = npz_problem(npath)
+    return None if problem is None else f"npz {problem}"
+
+
+def npz_problem(npath: Path) -> str | None:
+    """None if ``npath`` is a whole zip archive, else what is wrong ("missing", "damaged ...")."""
+    try:
+        with zipfile.ZipFile(npath) as zf:
+            bad = zf.testzip()
+    except FileNotFoundError:
+        return "missing"
+    except (OSError, zipfile.BadZipFile, EOFError, ValueError, RuntimeError, NotImplementedError) as exc:
+        return f"damaged ({type(exc).__name__})"
+    except Exception as exc:  # noqa: BLE001 - zlib.error and friends: any failure to read it back
+        return f"damaged ({type(exc).__name__})"
+    return None if bad is None else f"damaged (member {bad})"
 
 
 def store_run(exp_dir: Path, spec: RunSpec, row: dict, npz: bytes) -> None:
@@ -118,13 +178,10 @@ class Claims:
         """'claimed', 'done' (finished by someone else) or 'busy' (another process holds it)."""
         path = self._lock_path(exp_dir, spec)
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | (0 if block else fcntl.LOCK_NB))
-        except BlockingIOError:
-            os.close(fd)
+        fd = lock_file(path, block)
+        if fd is None:
             return "busy"
-        if not self.force and path.with_suffix(".json").exists():
+        if not self.force and run_problem(exp_dir, spec) is None:
             with contextlib.suppress(OSError):
                 os.unlink(path)  # our open() may have re-created it; finished runs keep no lock file
             fcntl.flock(fd, fcntl.LOCK_UN)
@@ -153,6 +210,112 @@ class Claims:
             with contextlib.suppress(OSError):
                 fcntl.flock(fd, fcntl.LOCK_UN)
                 os.close(fd)
+
+
+def lock_file(path: Path, block: bool) -> int | None:
+    """An fd holding an exclusive flock on ``path`` (created if needed), or None if another process
+    holds it (``block`` False).
+
+    A lock file may be unlinked by its holder (a finished run) or by stale-lock cleanup while
+    another process waits on it; a lock on an unlinked file guards nothing, so the lock is taken
+    again until it is on the file that ``path`` names.
+    """
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, FILE_MODE)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | (0 if block else fcntl.LOCK_NB))
+        except BlockingIOError:
+            os.close(fd)
+            return None
+        try:
+            same = os.stat(path).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            return fd
+        os.close(fd)
+
+
+def check_output_folder(exp_dir: Path) -> None:
+    """Make ``exp_dir/runs`` and prove files can be written there; else UserError, one line.
+
+    Called before any run is computed, so a folder that is a file, lies under a file, has entries
+    of the wrong type, is read-only or belongs to someone else costs nothing and loses nothing.
+    """
+    exp_dir = Path(exp_dir)
+    node = exp_dir / "runs"
+    chain = [node, *node.parents]
+    for d in chain:  # the first existing ancestor (or the folder itself) must be a folder
+        try:
+            st = os.stat(d)
+        except FileNotFoundError:
+            continue
+        except OSError as exc:
+            raise UserError(f"output folder {d}: {exc.strerror}") from None
+        if not stat.S_ISDIR(st.st_mode):
+            raise UserError(f"output folder {d}: is a file, not a folder; allowed: a folder (or a path "
+                            "that does not exist yet)")
+        break
+    for name, want_dir in (("runs", True), ("runs.csv", False), ("resolved_config.yaml", False), (".lock", False)):
+        q = exp_dir / name
+        if os.path.lexists(q):
+            ok = q.is_dir() if want_dir else q.is_file()
+            if not ok:
+                raise UserError(f"output folder {exp_dir}: {name} is {'not a folder' if want_dir else 'not a regular file'}"
+                                f"; allowed: {'a folder' if want_dir else 'a file'} (move it away)")
+    try:
+        node.mkdir(parents=True, exist_ok=True)
+        for d in (exp_dir, node):
+            fd, probe = tempfile.mkstemp(dir=d, prefix=".write-probe.", suffix=TMP_SUFFIX)
+            os.close(fd)
+            with contextlib.suppress(FileNotFoundError):  # a concurrent cleanup may have taken it
+                os.unlink(probe)
+    except OSError as exc:
+        where = exc.filename or exp_dir
+        raise UserError(f"output folder {exp_dir}: cannot write there ({exc.strerror or type(exc).__name__}"
+                        f"{'' if where == exp_dir else f': {where}'}); allowed: a folder this user can write") from None
+
+
+def remove_stale_files(exp_dir: Path) -> tuple[list[Path], list[Path]]:
+    """Remove lock files no process holds and temp files of writes that died; -> (locks, temps).
+
+    A run's lock is held (flock) while the run is computed and stored, so a lock that can be taken
+    without waiting belongs to a dead process, and so do the temp files of that run. The folder's
+    own temp files (runs.csv, resolved_config.yaml) are written under ``.lock``.
+    """
+    exp_dir = Path(exp_dir)
+    runs = exp_dir / "runs"
+    locks, temps = [], []
+    if runs.is_dir():
+        for path in sorted(runs.glob("*.lock")):
+            fd = lock_file(path, block=False) if path.is_file() else None
+            if fd is None:
+                continue
+            with contextlib.suppress(OSError):
+                os.unlink(path)
+                locks.append(path)
+            os.close(fd)
+        for tmp in sorted(runs.glob(".*" + TMP_SUFFIX)):
+            if ".json." not in tmp.name and ".npz." not in tmp.name:
+                continue
+            run_id = tmp.name[1:].split(".json.")[0].split(".npz.")[0]
+            lock = runs / f"{run_id}.lock"
+            fd = lock_file(lock, block=False)
+            if fd is None:
+                continue
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+                temps.append(tmp)
+            with contextlib.suppress(OSError):
+                os.unlink(lock)
+            os.close(fd)
+    if exp_dir.is_dir() and any(exp_dir.glob(".*" + TMP_SUFFIX)):
+        with locked(exp_dir):
+            for tmp in sorted(exp_dir.glob(".*" + TMP_SUFFIX)):
+                with contextlib.suppress(OSError):
+                    os.unlink(tmp)
+                    temps.append(tmp)
+    return locks, temps
 
 
 @contextlib.contextmanager
@@ -188,18 +351,60 @@ def _belongs(cfg: dict, row) -> bool:
 _EXACT_FLOATS = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
 
 
+REQUIRED_CSV_COLUMNS = COMMON_COLUMNS + ["run_key"]
+
+
+def read_runs_csv(path: Path) -> tuple[pd.DataFrame | None, str | None]:
+    """runs.csv as a frame of its whole rows, and what is wrong with the file (None if nothing).
+
+    runs.csv is always written whole (atomic replace), ending with a newline and one header of the
+    store's columns; a file without the final newline, with rows of another length or without the
+    key columns was cut short or edited, and its frame (if any) holds only the rows that are whole.
+    """
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        return None, f"unreadable ({exc.strerror or type(exc).__name__})"
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        return None, "not a text file"
+    if not text.strip():
+        return None, "empty"
+    problems = []
+    if not text.endswith("\n"):
+        problems.append("cut short (no final newline)")
+    lines = list(csv.reader(io.StringIO(text)))
+    header = lines[0]
+    missing = [c for c in REQUIRED_CSV_COLUMNS if c not in header]
+    if missing:
+        return None, f"header lacks column(s) {', '.join(missing)}"
+    body = lines[1:]
+    if problems and body:
+        body = body[:-1]  # the last row may be cut anywhere, even at a field boundary
+    whole = [r for r in body if len(r) == len(header)]
+    if len(whole) != len(body):
+        problems.append(f"{len(body) - len(whole)} row(s) with a wrong number of fields")
+    if len(whole) != len(lines) - 1:  # re-serialise the whole records (fields may hold newlines)
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerows([header, *whole])
+        text = buf.getvalue()
+    try:
+        df = pd.read_csv(io.StringIO(text), **_EXACT_FLOATS)
+    except (ValueError, pd.errors.ParserError) as exc:
+        return None, f"unparsable ({type(exc).__name__})"
+    return df, "; ".join(problems) or None
+
+
 def _rows_without_run_files(cfg: dict, exp_dir: Path, have: set[str]) -> list[dict]:
     """Rows of the existing runs.csv that belong to ``cfg`` but whose per-run files are absent
     (a committed results folder, or a deleted ``runs/``). Rebuilding runs.csv keeps them, so a
     partial batch never drops finished runs; a run computed again replaces its row."""
     path = exp_dir / "runs.csv"
-    if not path.exists():
+    if not path.is_file():
         return []
-    try:
-        old = pd.read_csv(path, **_EXACT_FLOATS)
-    except (OSError, ValueError, UnicodeDecodeError, pd.errors.ParserError):
-        return []
-    if "run_key" not in old:
+    old, _ = read_runs_csv(path)
+    if old is None:
         return []
     return [r for r in old.to_dict("records") if r["run_key"] not in have and _belongs(cfg, r)]
 
