@@ -96,12 +96,15 @@ class Experiment:
 
 
 def _read_runs(exp_dir: Path, warnings: list[str]) -> tuple[pd.DataFrame | None, str]:
+    from motorde.experiments.store import read_runs_csv
+
     csv = exp_dir / "runs.csv"
+    partial = None
     if csv.exists():
-        try:
-            return pd.read_csv(csv), "runs.csv"
-        except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-            warnings.append(f"{exp_dir.name}: runs.csv unreadable ({type(exc).__name__}); trying runs/*.json")
+        partial, problem = read_runs_csv(csv)
+        if problem is None:
+            return pd.read_csv(csv), "runs.csv"  # parsed as before, so report numbers stay as they were
+        warnings.append(f"{exp_dir.name}: runs.csv {problem}; reading runs/*.json instead")
     rows = []
     for p in sorted((exp_dir / "runs").glob("*.json")):
         try:
@@ -111,6 +114,9 @@ def _read_runs(exp_dir: Path, warnings: list[str]) -> tuple[pd.DataFrame | None,
     if rows:
         warnings.append(f"{exp_dir.name}: no usable runs.csv; {len(rows)} run(s) read from runs/*.json")
         return pd.DataFrame(rows), "runs/*.json"
+    if partial is not None and len(partial):
+        warnings.append(f"{exp_dir.name}: no runs/*.json; only the {len(partial)} whole row(s) of runs.csv used")
+        return partial, "runs.csv (whole rows)"
     return None, ""
 
 
