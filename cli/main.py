@@ -34,7 +34,8 @@ def _terminate(signum, frame) -> None:
 
 @app.command()
 def run(
-    config: Path = typer.Argument(..., help="Experiment config (YAML)."),
+    # readable=False: the loader reports an unreadable file in one line (typer's check is a usage box)
+    config: Path = typer.Argument(..., help="Experiment config (YAML).", readable=False),
     out: Optional[str] = typer.Option(None, "--out", help="Results directory (default: the config's out, results/)."),
     seeds: Optional[int] = typer.Option(None, "--seeds", help="Number of seeds (runs 0..N-1)."),
     variant: Optional[List[str]] = typer.Option(None, "--variant", help="Only this variant (repeatable)."),
@@ -142,7 +143,7 @@ def _validate_one(path: Path) -> str:
 
 
 @app.command()
-def validate(configs: List[Path] = typer.Argument(..., help="Config files to check.")) -> None:
+def validate(configs: List[Path] = typer.Argument(..., help="Config files to check.", readable=False)) -> None:
     """Check configs without running or writing anything; one line per error, exit 2 if any fails."""
     failed = False
     for path in configs:

@@ -59,3 +59,54 @@ def read_runs(path: Path) -> pd.DataFrame:
 
 def result_columns(df: pd.DataFrame) -> pd.DataFrame:
     return df.drop(columns=[c for c in NON_RESULT_COLUMNS if c in df.columns]).reset_index(drop=True)
+
+
+# --- fault-injection harness (tests/reliability/test_*faults*.py, tests/cli/test_*) -------------
+
+def one_error_line(proc: subprocess.CompletedProcess, code: int = 2) -> str:
+    """Assert the promised outcome of a refused command: exit ``code``, no traceback, exactly one
+    non-empty output line starting with ``error:``; return that line."""
+    text = proc.stdout + proc.stderr
+    assert "Traceback" not in text, text
+    assert proc.returncode == code, (proc.returncode, text)
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error:"), text
+    return lines[0]
+
+
+def mount(target: Path, *args: str):
+    """``mount args... target`` or pytest.skip with the reason (mounting needs root and a kernel
+    that allows it here)."""
+    import pytest
+
+    target.mkdir(parents=True, exist_ok=True)
+    if os.geteuid() != 0:
+        pytest.skip("mounting a filesystem needs root")
+    proc = subprocess.run(["mount", *args, str(target)], capture_output=True, text=True)
+    if proc.returncode != 0:
+        pytest.skip(f"cannot mount here: {proc.stderr.strip() or proc.returncode}")
+
+
+def umount(target: Path) -> None:
+    subprocess.run(["umount", "-l", str(target)], capture_output=True)
+
+
+def run_cli_without_root_powers(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    """`motorde args...` with file permissions enforced: as root, without the capabilities that
+    bypass them (CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH; chmod 000 does not stop root otherwise);
+    as any other user, as is. Skips when root cannot drop them here."""
+    import shutil
+
+    import pytest
+
+    prefix: list[str] = []
+    if os.geteuid() == 0:
+        setpriv = shutil.which("setpriv")
+        if not setpriv:
+            pytest.skip("root without setpriv: permissions cannot be enforced")
+        prefix = [setpriv, "--bounding-set=-dac_override,-dac_read_search", "--"]
+        if subprocess.run([*prefix, "true"], capture_output=True).returncode != 0:
+            pytest.skip("setpriv cannot drop capabilities here")
+    env = {**os.environ, "COLUMNS": "200"}
+    return subprocess.run([*prefix, MOTORDE, *map(str, args)], capture_output=True, text=True, timeout=timeout,
+                          env=env)

@@ -248,7 +248,7 @@ def check_output_folder(exp_dir: Path) -> None:
     for d in chain:  # the first existing ancestor (or the folder itself) must be a folder
         try:
             st = os.stat(d)
-        except FileNotFoundError:
+        except (FileNotFoundError, NotADirectoryError):  # not there yet, or below a file: look higher
             continue
         except OSError as exc:
             raise UserError(f"output folder {d}: {exc.strerror}") from None

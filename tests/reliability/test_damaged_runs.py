@@ -1,0 +1,75 @@
+"""A damaged run file is never "finished" (issue 13, defect 4): a json cut to 50 bytes, an empty
+json, a json of another run, a cut or missing npz are recomputed with a warning naming the run,
+and the batch ends equal to an uninterrupted one; `stats` on a cut or mis-headed runs.csv warns
+and reads the json files."""
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from reliability_helpers import read_runs, result_columns, run_cli, small_raw, write_config
+
+RAW = small_raw("dmg", seeds=5, G_max=3, oracle=False)
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    from motorde.experiments.runner import run_experiment
+
+    out = tmp_path_factory.mktemp("dmg")
+    run_experiment(RAW, out=str(out))
+    cfg = write_config(out / "dmg.yaml", RAW)
+    return cfg, out / "dmg", result_columns(read_runs(out / "dmg" / "runs.csv"))
+
+
+def _damage(runs, how: str) -> str:
+    first = sorted(runs.glob("*.json"))[0]
+    npz = first.with_suffix(".npz")
+    if how == "json-50-bytes":
+        first.write_bytes(first.read_bytes()[:50])
+    elif how == "json-empty":
+        first.write_bytes(b"")
+    elif how == "json-of-another-run":
+        first.write_bytes(sorted(runs.glob("*.json"))[1].read_bytes())
+    elif how == "npz-cut":
+        npz.write_bytes(npz.read_bytes()[: npz.stat().st_size // 2])
+    elif how == "npz-missing":
+        npz.unlink()
+    elif how == "npz-bit-flip":
+        data = bytearray(npz.read_bytes())
+        data[len(data) // 3] ^= 0xFF
+        npz.write_bytes(bytes(data))
+    return first.stem
+
+
+@pytest.mark.parametrize("how", ["json-50-bytes", "json-empty", "json-of-another-run", "npz-cut", "npz-missing",
+                                 "npz-bit-flip"])
+def test_damaged_run_is_recomputed_with_a_warning(finished, how):
+    cfg, exp, want = finished
+    run_id = _damage(exp / "runs", how)
+    res = run_cli("run", cfg, "--out", exp.parent, "--quiet")
+    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
+    assert re.search(rf"warning: damaged run \S*{re.escape(run_id)}: .*; recomputed", res.stderr), res.stderr
+    assert "1 run(s) executed, 4 finished run(s) skipped, 5 row(s)" in res.stderr, res.stderr
+    assert result_columns(read_runs(exp / "runs.csv")).equals(want)
+
+
+@pytest.mark.parametrize("how", ["cut-mid-row", "wrong-header"])
+def test_stats_warns_and_reads_the_json_files(finished, tmp_path, how):
+    _, exp, _ = finished
+    csv = exp / "runs.csv"
+    text = csv.read_text()
+    saved = text
+    try:
+        if how == "cut-mid-row":
+            first_row_end = text.index("\n", text.index("\n") + 1)
+            csv.write_text(text[: first_row_end + 40])  # the header, one row and 40 bytes of the next
+        else:
+            csv.write_text(text.replace("run_key", "key", 1))
+        res = run_cli("stats", exp.parent, "--out", tmp_path / "report", "--no-figures", "--quiet", "--n-boot", "100")
+        assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
+        assert "reading runs/*.json instead" in res.stderr, res.stderr
+        assert "5 run(s) read from runs/*.json" in res.stderr, res.stderr
+    finally:
+        csv.write_text(saved)
