@@ -1,0 +1,15 @@
+# validated, then run: MemoryError
+experiment: reg
+seeds: 2
+plant:
+  t_final: 1000000000000.0
+optimiser:
+  G_max: 10
+  engine: numpy
+algorithms:
+- name: mde
+  variants:
+  - name: current-to-rand/1
+    F: 0.5
+    K: 0.4
+- name: oracle
