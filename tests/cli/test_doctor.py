@@ -5,7 +5,18 @@ from __future__ import annotations
 
 import re
 
-from reliability_helpers import read_runs, result_columns, run_cli, small_raw, write_config
+from typer.testing import CliRunner
+
+from motorde_cli.main import app
+from reliability_helpers import read_runs, result_columns, small_raw, write_config
+
+
+def run_cli(*args):
+    """In-process (a subprocess costs seconds of start-up): .returncode, .stdout, .stderr."""
+    res = CliRunner().invoke(app, [str(a) for a in args])
+    assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
+    res.returncode = res.exit_code
+    return res
 
 
 def test_doctor_finds_and_fixes(tmp_path):

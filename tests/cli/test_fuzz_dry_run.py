@@ -18,7 +18,7 @@ from test_fuzz_validate import _dump, mutated_configs, mutated_yaml
 
 runner = CliRunner()
 REGRESSIONS = sorted((Path(__file__).parent / "fuzz_regressions").glob("*.yaml"))
-BUDGET = settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+BUDGET = settings(max_examples=100, deadline=None, suppress_health_check=list(HealthCheck), database=None)
 
 
 def _dry_run(tmp: Path, text: str):

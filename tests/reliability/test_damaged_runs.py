@@ -8,7 +8,12 @@ import re
 
 import pytest
 
-from reliability_helpers import read_runs, result_columns, run_cli, small_raw, write_config
+from typer.testing import CliRunner
+
+from motorde_cli.main import app
+from reliability_helpers import read_runs, result_columns, small_raw, write_config
+
+runner = CliRunner()
 
 RAW = small_raw("dmg", seeds=5, G_max=3, oracle=False)
 
@@ -48,10 +53,10 @@ def _damage(runs, how: str) -> str:
 def test_damaged_run_is_recomputed_with_a_warning(finished, how):
     cfg, exp, want = finished
     run_id = _damage(exp / "runs", how)
-    res = run_cli("run", cfg, "--out", exp.parent, "--quiet")
-    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
-    assert re.search(rf"warning: damaged run \S*{re.escape(run_id)}: .*; recomputed", res.stderr), res.stderr
-    assert "1 run(s) executed, 4 finished run(s) skipped, 5 row(s)" in res.stderr, res.stderr
+    res = runner.invoke(app, ["run", str(cfg), "--out", str(exp.parent), "--quiet"])
+    assert res.exit_code == 0 and res.exception is None, res.output
+    assert re.search(rf"warning: damaged run \S*{re.escape(run_id)}: .*; recomputed", res.output), res.output
+    assert "1 run(s) executed, 4 finished run(s) skipped, 5 row(s)" in res.output, res.output
     assert result_columns(read_runs(exp / "runs.csv")).equals(want)
 
 
@@ -67,9 +72,10 @@ def test_stats_warns_and_reads_the_json_files(finished, tmp_path, how):
             csv.write_text(text[: first_row_end + 40])  # the header, one row and 40 bytes of the next
         else:
             csv.write_text(text.replace("run_key", "key", 1))
-        res = run_cli("stats", exp.parent, "--out", tmp_path / "report", "--no-figures", "--quiet", "--n-boot", "100")
-        assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
-        assert "reading runs/*.json instead" in res.stderr, res.stderr
-        assert "5 run(s) read from runs/*.json" in res.stderr, res.stderr
+        res = runner.invoke(app, ["stats", str(exp.parent), "--out", str(tmp_path / "report"), "--no-figures",
+                                  "--quiet", "--n-boot", "100"])
+        assert res.exit_code == 0 and res.exception is None, res.output
+        assert "reading runs/*.json instead" in res.output, res.output
+        assert "5 run(s) read from runs/*.json" in res.output, res.output
     finally:
         csv.write_text(saved)

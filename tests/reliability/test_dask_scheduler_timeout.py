@@ -7,7 +7,10 @@ import time
 
 import pytest
 
-from reliability_helpers import one_error_line, run_cli, small_raw, write_config
+from typer.testing import CliRunner
+
+from motorde_cli.main import app
+from reliability_helpers import small_raw, write_config
 
 pytest.importorskip("distributed")
 
@@ -18,17 +21,41 @@ def _closed_port() -> int:
         return s.getsockname()[1]  # free once closed: nothing listens there
 
 
-@pytest.mark.parametrize("timeout", [None, 1.0])
-def test_unreachable_scheduler(tmp_path, timeout):
+def test_default_wait_is_5_seconds_and_not_in_run_keys():
+    from motorde.experiments.config import resolve_config
+    from motorde.experiments.runner import expand
+
+    raw = small_raw("dask", backend="dask", scheduler="tcp://127.0.0.1:8786")
+    assert resolve_config(raw)["scheduler_timeout"] == 5.0
+    other = {**raw, "scheduler_timeout": 60}
+    assert [s.key for s in expand(resolve_config(raw))] == [s.key for s in expand(resolve_config(other))]
+
+
+def test_unreachable_scheduler_one_line(tmp_path):
     raw = small_raw("dask", seeds=1, backend="dask", scheduler=f"tcp://127.0.0.1:{_closed_port()}")
-    if timeout is not None:
-        raw["scheduler_timeout"] = timeout
+    raw["scheduler_timeout"] = 1.0
     cfg = write_config(tmp_path / "d.yaml", raw)
-    t0 = time.monotonic()
-    line = one_error_line(run_cli("run", cfg, "--out", tmp_path / "r", "--quiet", timeout=60))
-    waited = time.monotonic() - t0
-    limit = 5.0 if timeout is None else timeout
-    assert f"within {limit:g} s (scheduler_timeout" in line
-    # the wait is bounded by the option (+ start-up and import time), far below the old 20 s
-    assert waited < limit + 12, waited
+    res = CliRunner().invoke(app, ["run", str(cfg), "--out", str(tmp_path / "r"), "--quiet"])
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert res.exit_code == 2 and len(lines) == 1 and lines[0].startswith("error:"), res.output
+    line = lines[0]
+    assert "cannot connect to" in line and "within 1 s (scheduler_timeout" in line
     assert not (tmp_path / "r").exists()
+
+
+def test_the_wait_is_bounded_by_the_option():
+    """Timed in-process, after the imports: the connection attempt alone (distributed's own default
+    waited 20 s and more)."""
+    import distributed  # noqa: F401 - imported before the clock starts
+
+    from motorde.core.errors import UserError
+    from motorde.experiments.config import resolve_config
+    from motorde.experiments.parallel import backend_session
+
+    cfg = resolve_config(small_raw("dask", backend="dask", scheduler=f"tcp://127.0.0.1:{_closed_port()}",
+                                   scheduler_timeout=1.0))
+    t0 = time.monotonic()
+    with pytest.raises(UserError, match="within 1 s"):
+        with backend_session(cfg):
+            pass
+    assert time.monotonic() - t0 < 1.0 + 4.0
