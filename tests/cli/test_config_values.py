@@ -58,7 +58,7 @@ def test_bad_F_names_the_F_key(tmp_path):
     assert "algorithms[0].variants[0].F: 3.0 is not valid; allowed: a number in (0, 2]" in line
 
 
-@pytest.mark.parametrize("text, value", [("5e-3", 0.005), ("5.0e-3", 0.005), ("1E-2", 0.01), ("+1e-2", 0.01)])
+@pytest.mark.parametrize("text, value", [("5e-3", 0.005), ("50e-4", 0.005), ("1E-2", 0.01), ("+1e-2", 0.01)])
 def test_exponent_without_dot_is_a_number(tmp_path, text, value):
     from motorde.experiments.config import load_yaml, resolve_config
     from motorde.experiments.runner import expand

@@ -75,7 +75,7 @@ def _validate(tmp: Path, text: str):
     result = runner.invoke(app, ["validate", str(p)])
     assert result.exception is None or isinstance(result.exception, SystemExit), (
         text, repr(result.exception), result.output)
-    assert "Traceback" not in result.output, result.output
+    assert "Traceback" not in result.output and "internal error" not in result.output, result.output
     assert result.exit_code in (0, 2), (text, result.output)
     if result.exit_code == 2:
         lines = [ln for ln in result.output.splitlines() if ln.strip()]
