@@ -21,12 +21,12 @@ import time
 
 import numpy as np
 
-from motorde.analysis.indicators import hypervolume_2d, igd
 from motorde.core.errors import ConfigError
+from motorde.core.indicators import hypervolume_2d, igd
 from motorde.core.problem import VIOLATION_MEASURES, Population, evaluate_population
+from motorde.core.schema import Field, algorithm_entries, resolve
 from motorde.core.seeding import STREAM_OPTIMISER, run_generator
 from motorde.experiments.dc_motor import lp_weights_field
-from motorde.experiments.schema import Field, algorithm_entries, resolve
 from motorde.optimisers import registry
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.de_variants import min_population
@@ -103,7 +103,7 @@ def check(cfg: dict) -> None:
     NP, budget = o["NP"], o["evaluations"]
     if budget % NP or budget // NP < 2:
         raise ConfigError("optimiser.evaluations", budget, f"a multiple of optimiser.NP = {NP}, at least {2 * NP}")
-    from motorde.experiments.config import check_resolved_copy, check_run_bytes
+    from motorde.experiments.limits import check_resolved_copy, check_run_bytes
     n_var = cfg["benchmark"]["n_var"]
     # population, trials, archive and their objectives/constraints: ~8 (NP, n_var + 4) float64 blocks
     check_run_bytes(8.0 * 8 * NP * (n_var + 4), "optimiser.NP", NP, f"8 arrays of NP x (n_var = {n_var}) numbers")

@@ -18,8 +18,11 @@ from typing import Any
 import yaml
 
 from motorde.core.errors import ConfigError, UserError
+from motorde.core.schema import REQUIRED, Field, resolve
 from motorde.experiments.families import FAMILY_MODULES, get_family
-from motorde.experiments.schema import REQUIRED, Field, resolve
+# the limits are re-exported here: config is where users look them up
+from motorde.experiments.limits import (MAX_NAME_LENGTH, MAX_RUN_BYTES, MAX_RUNS, MAX_STEPS,  # noqa: F401
+                                        check_resolved_copy, check_run_bytes, check_time_grid)
 
 # Keys that choose *how* runs execute, never *what* they compute: left out of every hash.
 EXECUTION_KEYS = ("jobs", "backend", "scheduler", "scheduler_timeout", "out", "seeds", "description")
@@ -52,33 +55,6 @@ def common_schema(family_names: tuple[str, ...]) -> dict:
     }
 
 
-# --- size limits of a run (checked by every family, documented in docs/reliability.md) ---------
-#
-# Far above every shipped config (the largest has 5000 time steps and allocates a few MB per run)
-# and below what overflows an int, exhausts memory or makes a single run take years.
-MAX_STEPS = 1_000_000             # simulated time steps t_final / dt of one run
-MAX_RUN_BYTES = 1 << 30           # estimated array memory of one run (1 GiB)
-MAX_RUNS = 200_000                # runs of one `motorde run` (all sweep points)
-MAX_NAME_LENGTH = 150             # characters of an experiment name (= the longest sweep point name)
-
-
-def check_time_grid(dt: float, t_final: float, where: str = "plant") -> int:
-    """The number of steps t_final / dt, or ConfigError when it is not finite or above MAX_STEPS."""
-    steps = t_final / dt
-    if not math.isfinite(steps) or steps > MAX_STEPS:
-        shown = "inf" if not math.isfinite(steps) else f"{steps:.3g}"
-        raise ConfigError(f"{where}.t_final", t_final, f"at most MAX_STEPS = {MAX_STEPS} time steps of "
-                          f"{where}.dt = {dt:g} (t_final / dt = {shown}); raise dt or lower t_final")
-    return int(round(steps))
-
-
-def check_run_bytes(estimate: float, path: str, value: Any, what: str) -> None:
-    """ConfigError when a run's estimated array memory is above MAX_RUN_BYTES."""
-    if not math.isfinite(estimate) or estimate > MAX_RUN_BYTES:
-        raise ConfigError(path, value, f"a run that allocates at most MAX_RUN_BYTES = {MAX_RUN_BYTES >> 20} MiB "
-                          f"(this one needs about {estimate / 2**20:.3g} MiB for {what})")
-
-
 def check_run_count(points: list["SweepPoint"]) -> None:
     """ConfigError when the batch has more than MAX_RUNS runs (counted without expanding them)."""
     total = 0
@@ -99,15 +75,6 @@ def _experiment_name_problem(s: str) -> str | None:
     if s and s[0].isascii() and s[0].isalnum() and all(c.isascii() and (c.isalnum() or c in "-_.=") for c in s):
         return None
     return "a name of ASCII letters, digits, '-', '_', '.' or '=', starting with a letter or digit"
-
-
-def check_resolved_copy(path: str, given: Any, built: Any) -> None:
-    """A family's resolved ``algorithms`` entry fed back as config (from resolved_config.yaml) may
-    keep the keys the family derives itself (the variants it builds, its params), provided they are
-    what it would build; anything else is a ConfigError naming ``path``."""
-    if given is not None and json.dumps(given, sort_keys=True, default=str) != json.dumps(built, sort_keys=True, default=str):
-        raise ConfigError(path, given, "the value this family derives itself (from resolved_config.yaml), "
-                          "or leave the key out")
 
 
 # --- loading: limits that keep `validate` fast and finite on any input ------------------------

@@ -21,16 +21,17 @@ import numpy as np
 import yaml
 
 from motorde.core.errors import ConfigError
+from motorde.core.indicators import hypervolume_2d
 from motorde.core.problem import Population, evaluate_population
+from motorde.core.schema import Field, algorithm_entries
 from motorde.core.seeding import STREAM_INIT, run_generator
-from motorde.experiments.schema import Field, algorithm_entries
 from motorde.optimisers.archive import update_archive
 from motorde.optimisers.de_variants import BOUNDS_HANDLING
 from motorde.optimisers.goal_attainment import goal_attainment, single_objective
 from motorde.optimisers.mde import DESettings, mde_optimise
 from motorde.optimisers.selection import TIE_RULES
 from motorde.plants.cvt import CVTParams
-from motorde.problems.cvt import CVTProblem, constraints, hypervolume_2d
+from motorde.problems.cvt import CVTProblem, constraints
 
 DESIGN_COLUMNS = ("N", "m", "h", "e_max", "Kp", "KI")
 PROTOCOLS = ("table_II", "single_objective", "warm_start", "random")
@@ -49,23 +50,23 @@ SCHEMA = {
     "plant": {
         "dt": _pos("Integrator step h (s); exponential integrator, checked against Radau "
                    "(docs/reproduction-cvt.md).", 2.0e-3, high=0.01),
-        "t_final": _pos("Horizon of Phi1, Phi2 (s), eq. (15).", 10.0),
+        "t_final": _pos("Horizon of Phi1, Phi2 (s), CVT eq. (15).", 10.0),
         "x_ref": Field(float, 3.2, "Speed reference x_ref (rad/s), Sec. 3.1."),
         "x0": _vec(4, "Initial state [x1, x2, x3, x4], Sec. 3.1.", [7.5, 0.0, 0.0, 0.0]),
     },
     "model": {
         "rho": Field(float, 1000.0, "Material density rho (kg/m^3), calibrated (reading note 1).",
                      low=100.0, high=20000.0),
-        "r_c": Field(float, 0.2005, "Rotor radius r_c (m), calibrated; enters J2 (eq. 19) and g8.",
+        "r_c": Field(float, 0.2005, "Rotor radius r_c (m), calibrated; enters J2 (CVT eq. 19) and g8.",
                      low=0.0, low_open=True, high=2.0),
-        "r_s": Field(float, 0.05, "Bearing radius r_s (m), calibrated; enters J2 (eq. 19).",
+        "r_s": Field(float, 0.05, "Bearing radius r_s (m), calibrated; enters J2 (CVT eq. 19).",
                      low=0.0, high=1.0),
         "J_eq": Field(float, 1.0e-8, "Combined J_eq = J_c2 + M r_p^2 + n^2 J_c1 (kg m^2); "
                       "not identifiable from Phi (docs).", low=0.0, high=1.0),
-        "mu": Field(float, 0.3, "Sliding friction mu of eq. (8); eta(t) enters as in eq. (5) "
-                    "(mu = 0: eq. 16 literally).", low=0.0, high=1.0),
-        "phi2_half": Field(bool, True, "Phi2 = 1/2 int u^2 (eq. 11) instead of int u^2 (eq. 15)."),
-        "r_dynamics": Field(str, "design", "r in A and eq. (16): design (m N / 2) or fixed (0.0254 m).",
+        "mu": Field(float, 0.3, "Sliding friction mu of CVT eq. (8); eta(t) enters as in CVT eq. (5) "
+                    "(mu = 0: CVT eq. 16 literally).", low=0.0, high=1.0),
+        "phi2_half": Field(bool, True, "Phi2 = 1/2 int u^2 (CVT eq. 11) instead of int u^2 (CVT eq. 15)."),
+        "r_dynamics": Field(str, "design", "r in A and CVT eq. (16): design (m N / 2) or fixed (0.0254 m).",
                             choices=("design", "fixed")),
     },
     "bounds": {
@@ -74,12 +75,12 @@ SCHEMA = {
         "upper": _vec(6, "Box upper bound of [N, m, h, e_max, Kp, KI].",
                       [40.0, 0.0025, 0.03, 0.1, 10.0, 1.0]),
     },
-    "W": _vec(2, "Normalisation W of eq. (15) used by goal attainment.", [0.4397, 563.3585], low=0.0),
+    "W": _vec(2, "Normalisation W of CVT eq. (15) used by goal attainment.", [0.4397, 563.3585], low=0.0),
     "goal_attainment": {
         "maxiter": Field(int, 100, "SLSQP iteration limit (reaching it = diverged).", low=1, high=10000),
         "ftol": _pos("SLSQP ftol.", 1e-8),
         "tol_feas": _pos("Feasibility tolerance of 'converged' (scaled g and goal constraints).", 1e-6),
-        "goals": _vec(2, "Goals Phi^d (normalised), eq. (25).", [1.0, 1.0]),
+        "goals": _vec(2, "Goals Phi^d (normalised), CVT eq. (25).", [1.0, 1.0]),
     },
     "optimiser": {
         "NP": Field(int, 200, "Population size, Sec. 4.3.", low=4, high=100000),
@@ -99,8 +100,8 @@ SCHEMA = {
 
 @lru_cache(maxsize=1)
 def published() -> dict:
-    """The paper's Tables I-IV (motorde/analysis/published/cvt_tables.yaml)."""
-    text = resources.files("motorde.analysis.published").joinpath("cvt_tables.yaml").read_text()
+    """The paper's Tables I-IV (motorde/problems/data/cvt_tables.yaml)."""
+    text = resources.files("motorde.problems.data").joinpath("cvt_tables.yaml").read_text()
     return yaml.safe_load(text)
 
 
@@ -160,7 +161,7 @@ def resolve_algorithms(entries: list) -> list[dict]:
                         "variants": [v for pr in protocols for v in _ga_variants(pr, n_random)]})
         else:
             out.append({"name": name, "params": {}, "variants": [{"name": "rand/1/bin"}]})
-        from motorde.experiments.config import check_resolved_copy
+        from motorde.experiments.limits import check_resolved_copy
         check_resolved_copy(f"{path}.params", given, out[-1]["params"])
         check_resolved_copy(f"{path}.variants", entry.get("variants"), out[-1]["variants"])
     names = [a["name"] for a in out]
@@ -187,7 +188,7 @@ def check(cfg: dict) -> None:
         raise ConfigError("optimiser.CR_range", cfg["optimiser"]["CR_range"], "values in [0, 1]")
     if cfg["plant"]["t_final"] < 10 * cfg["plant"]["dt"]:
         raise ConfigError("plant.dt", cfg["plant"]["dt"], "at most t_final / 10")
-    from motorde.experiments.config import check_time_grid
+    from motorde.experiments.limits import check_time_grid
     check_time_grid(cfg["plant"]["dt"], cfg["plant"]["t_final"])
 
 
@@ -276,7 +277,7 @@ def execute(cfg: dict, algorithm: dict, variant: dict, seed: int) -> tuple[dict,
 
 def resolve_config_defaults(cfg: dict) -> dict:
     """A stored resolved config with any CVT section it lacks filled from SCHEMA's defaults."""
-    from motorde.experiments.schema import resolve
+    from motorde.core.schema import resolve
 
     part = {k: cfg[k] for k in SCHEMA if k in cfg}
     return {**cfg, **resolve(SCHEMA, part)}

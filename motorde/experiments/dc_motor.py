@@ -19,9 +19,9 @@ import numpy as np
 from motorde.controllers.inverse_dynamics import (ACCELERATION_ESTIMATES, KD, KP, P1P6_SIGNS, W_REF,
                                                   acceleration_estimate, control)
 from motorde.core.errors import ConfigError
+from motorde.core.schema import Field
 from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
 from motorde.experiments.online import OnlineSettings, solve_window
-from motorde.experiments.schema import Field
 from motorde.optimisers.de_variants import BOUNDS_HANDLING, VARIANTS
 from motorde.optimisers.mde import DESettings, mde_optimise
 from motorde.optimisers.selection import SURVIVAL, TIE_RULES
@@ -391,7 +391,7 @@ def run_bytes_estimate(cfg: dict) -> float:
 
 def check(cfg: dict) -> None:
     """Cross-field checks beyond single keys and the run-size limits; raises ConfigError."""
-    from motorde.experiments.config import check_run_bytes, check_time_grid
+    from motorde.experiments.limits import check_run_bytes, check_time_grid
     pl, wn = cfg["plant"], cfg["window"]
     ratio = wn["dw"] / pl["dt"]
     if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
