@@ -43,9 +43,10 @@ def lp_weights_field(doc: str, default=(0.8, 0.2)) -> Field:
                  check=lambda w: None if sum(w) > 0 else "two weights >= 0, not both 0")
 
 
-# Bounds far beyond any motor parameter make p_max - p_min, the DE differences and the control law
-# overflow float64 (NaN candidates, RuntimeWarnings); 1e9 is ~1e6 times the widest paper bound.
-BOUND_LIMIT = 1e9
+# Bounds near the float64 limit make p_max - p_min and the DE differences overflow (RuntimeWarnings
+# outside the guarded window simulation); at +-1e200 every candidate still blows up quietly
+# (tests/experiments/test_numerical_faults.py), and the widest paper bound is 1200.
+BOUND_LIMIT = 1e200
 
 
 def _bound_vec(doc: str, default) -> Field:

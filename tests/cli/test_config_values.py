@@ -48,7 +48,7 @@ def test_duplicate_keys(tmp_path, dup):
 def test_bounds_of_1e308(tmp_path):
     raw = small_raw("vals", bounds={"p_min": [-1e308] * 6, "p_max": [1e308] * 6})
     line = _line(tmp_path, yaml.safe_dump(raw))
-    assert "bounds.p_min[0]: -1e+308" in line and "[-1e+09, 1e+09]" in line
+    assert "bounds.p_min[0]: -1e+308" in line and "[-1e+200, 1e+200]" in line
 
 
 def test_bad_F_names_the_F_key(tmp_path):

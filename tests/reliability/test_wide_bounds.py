@@ -1,4 +1,4 @@
-"""Design bounds at the documented limit (+-1e9) run without a RuntimeWarning for every on-line
+"""Design bounds at the documented limit (+-1e200) run without a RuntimeWarning for every on-line
 algorithm (bounds of +-1e308, which overflowed p_max - p_min, are refused by validation; issue 13,
 defect 5)."""
 from __future__ import annotations
@@ -10,13 +10,15 @@ import pytest
 from reliability_helpers import small_raw
 
 
-@pytest.mark.parametrize("algorithm", ["mde", "nsga2", "pso"])
-def test_bounds_at_the_limit_do_not_warn(tmp_path, algorithm):
+@pytest.mark.parametrize("algorithm, engine", [("mde", "numpy"), ("mde", "numba"), ("nsga2", "numpy"),
+                                               ("pso", "numpy")])
+def test_bounds_at_the_limit_do_not_warn(tmp_path, algorithm, engine):
     from motorde.experiments.dc_motor import BOUND_LIMIT
     from motorde.experiments.runner import run_experiment
 
     raw = small_raw("wide", seeds=1, G_max=3, oracle=False,
                     bounds={"p_min": [-BOUND_LIMIT] * 6, "p_max": [BOUND_LIMIT] * 6})
+    raw["optimiser"]["engine"] = engine
     if algorithm != "mde":
         raw["algorithms"] = [{"name": algorithm}]
     with warnings.catch_warnings():
