@@ -6,6 +6,7 @@ skipped unless ``force``. With a ``sweep:`` block every grid point is its own ex
 """
 from __future__ import annotations
 
+import functools
 import io
 import os
 import subprocess
@@ -17,6 +18,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 import motorde
 from motorde.core.errors import ConfigError, UserError
@@ -85,6 +87,18 @@ def _watch_parent(parent: int) -> None:
     threading.Thread(target=watch, name="motorde-parent-watchdog", daemon=True).start()
 
 
+@functools.cache
+def _one_blas_thread() -> None:
+    """Pin BLAS/OpenMP to one thread in this process, once, for good.
+
+    A threaded BLAS sums in an order that depends on its thread count, so SLSQP's iterates (CVT
+    goal attainment) would depend on --jobs: loky gives each worker fewer threads than the main
+    process has. Runs are small and the parallelism is across runs. The limit is not undone after
+    a run: with the threading backend, runs overlap and one run's exit would lift it for another.
+    """
+    threadpool_limits(limits=1)
+
+
 def compute_run(cfg: dict, spec: RunSpec, provenance: dict, labels: dict | None = None,
                 tag: int = 0, parent: int | None = None) -> tuple[int, dict, bytes]:
     """Worker entry point: run one spec; return (tag, result row, npz bytes). Writes nothing.
@@ -94,6 +108,7 @@ def compute_run(cfg: dict, spec: RunSpec, provenance: dict, labels: dict | None 
     if parent is not None and parent != os.getpid():
         _watch_parent(parent)
     fam = get_family(spec.family)
+    _one_blas_thread()
     row, arrays = fam.execute(cfg, spec.algorithm, spec.variant, spec.seed)
     full = {"experiment": spec.experiment, "algorithm": spec.algorithm["name"], "variant": spec.variant["name"],
             "seed": spec.seed, **label_columns(labels or {}), **row, **provenance, "run_key": spec.key}
