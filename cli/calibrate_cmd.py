@@ -8,8 +8,8 @@ import typer
 
 
 def calibrate(
-    config: Path = typer.Argument(..., help="Calibration config (YAML), e.g. configs/cvt_calibration.yaml."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Folder for calibration.csv / calibration.yaml "
+    config: Path = typer.Argument(..., metavar="CONFIG", help="Calibration config (YAML), e.g. configs/cvt_calibration.yaml."),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="PATH", help="Folder for calibration.csv / calibration.yaml "
                                        "(default: the config's out)."),
 ) -> None:
     """Fit rho, r_c, r_s, mu, J_eq and the Phi2 convention on Table IV's odd rows; validate on the rest."""

@@ -14,7 +14,7 @@ err = Console(stderr=True)
 
 
 def compare(
-    results: List[Path] = typer.Argument(..., metavar="RESULTS...", help="Results folders holding <experiment>/runs.csv."),
+    results: List[Path] = typer.Argument(..., metavar="RESULTS", help="Results folders holding <experiment>/runs.csv."),
     by: str = typer.Option("experiment", "--by", metavar="FIELD",
                            help="What to compare: experiment, variant or point (comma-separated to combine)."),
     metric: str = typer.Option("mean_abs_error", "--metric", metavar="COLUMN", help="Any numeric runs.csv column."),

@@ -10,15 +10,45 @@ from pathlib import Path
 from typing import List, Optional
 
 import typer
+import typer.core
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from motorde.core.errors import UserError
 from motorde_cli.errors import print_error
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+# Typer prints an argument's Python type after its name ("CONFIG <list[Path]>"); the metavar
+# already says what to give, so arguments show only that, as click and argparse do.
+if hasattr(typer.core.TyperArgument, "display_type_rich"):
+    typer.core.TyperArgument.display_type_rich = lambda self, ctx: None
+
+# Plain (click) help rather than rich panels: option values show their hints (PATH, NAME, N) and
+# flags show none, and help text in square brackets is printed as written.
+app = typer.Typer(no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
+                  context_settings={"help_option_names": ["-h", "--help"]},
                   help="Reproduce the DC-motor on-line tuning and CVT concurrent design papers.")
 console = Console(stderr=True)
+FORMATS = ("text", "json", "md")
+
+
+def _version(value: bool) -> None:
+    if value:
+        from motorde import __version__
+
+        typer.echo(f"motorde {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                       help="Print the version and exit.")) -> None:
+    """Reproduce the DC-motor on-line tuning and CVT concurrent design papers."""
+
+
+def _format(value: str, allowed: tuple[str, ...] = FORMATS) -> str:
+    if value not in allowed:
+        fail(f"--format: {value!r} is not valid; allowed: {', '.join(allowed)}")
+    return value
 
 
 def fail(message: str, code: int = 2) -> None:
@@ -32,14 +62,19 @@ def _terminate(signum, frame) -> None:
 
 @app.command()
 def run(
-    config: Path = typer.Argument(..., help="Experiment config (YAML)."),
-    out: Optional[str] = typer.Option(None, "--out", help="Results directory (default: the config's out, results/)."),
-    seeds: Optional[int] = typer.Option(None, "--seeds", help="Number of seeds (runs 0..N-1)."),
-    variant: Optional[List[str]] = typer.Option(None, "--variant", help="Only this variant (repeatable)."),
-    jobs: Optional[int] = typer.Option(None, "--jobs", help="Parallel workers (-1: all cores)."),
+    config: Path = typer.Argument(..., metavar="CONFIG", help="Experiment config (YAML)."),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="PATH",
+                                       help="Results directory (default: the config's out, results/)."),
+    seeds: Optional[int] = typer.Option(None, "--seeds", metavar="N", help="Number of seeds (runs 0..N-1)."),
+    variant: Optional[List[str]] = typer.Option(None, "--variant", metavar="NAME",
+                                                help="Only this variant or algorithm (repeatable); the oracle "
+                                                     "runs only when named."),
+    jobs: Optional[int] = typer.Option(None, "--jobs", metavar="N", help="Parallel workers (-1: all cores)."),
     force: bool = typer.Option(False, "--force", help="Recompute runs that are already finished."),
-    backend: Optional[str] = typer.Option(None, "--backend", help="joblib backend: loky, threading, sequential, dask."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (backend dask)."),
+    backend: Optional[str] = typer.Option(None, "--backend", metavar="NAME",
+                                          help="joblib backend: loky, threading, sequential, dask."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", metavar="ADDRESS",
+                                            help="Dask scheduler address (backend dask)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
 ) -> None:
     """Run every (sweep point, algorithm, variant, seed) of CONFIG, skipping finished runs.
@@ -49,6 +84,7 @@ def run(
     """
     from motorde.experiments.runner import BatchInterrupted, plan, run_experiment
 
+    out = str(out) if out is not None else None
     try:
         points = plan(config, variants=variant or None, out=out, seeds=seeds, jobs=jobs, backend=backend,
                       scheduler=scheduler)
@@ -90,49 +126,64 @@ def run(
 
 
 @app.command()
-def validate(configs: List[Path] = typer.Argument(..., help="Config files to check.")) -> None:
-    """Check configs without running or writing anything; one line per error, exit 2 if any fails."""
+def validate(configs: List[Path] = typer.Argument(..., metavar="CONFIG", help="Config files to check."),
+             format: str = typer.Option("text", "--format", metavar="FORMAT",
+                                        help="text (ok lines on stdout, errors on stderr) or json (one "
+                                             "record per config on stdout).")) -> None:
+    """Check configs without running or writing anything; one line per config, exit 2 if any fails."""
+    import json
+
     from motorde.experiments.runner import plan
 
     from motorde.experiments.config import load_yaml
     from motorde.experiments.cvt_calibration import is_calibration_config, resolve_calibration_config
 
-    failed = False
+    _format(format, ("text", "json"))
+    out = Console(soft_wrap=True)  # ok lines are the command's output: stdout, so scripts can read them
+    failed, records = False, []
     for path in configs:
         try:
             raw = load_yaml(path)
             if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
                 resolve_calibration_config(raw)
-                console.print(f"{path}: ok (cvt calibration)", highlight=False, markup=False, soft_wrap=True)
+                records.append({"config": str(path), "ok": True, "family": "cvt calibration"})
+                if format == "text":
+                    out.print(f"{path}: ok (cvt calibration)", highlight=False, markup=False)
                 continue
             points = plan(path)
         except UserError as exc:
-            print_error(console, f"{path}: {exc}")
+            records.append({"config": str(path), "ok": False, "error": str(exc)})
+            if format == "text":
+                print_error(console, f"{path}: {exc}")
             failed = True
             continue
         n = sum(len(specs) for _, specs in points)
         family = points[0][0].cfg["family"]
-        grid = f", {len(points)} sweep points" if len(points) > 1 or points[0][0].labels else ""
-        console.print(f"{path}: ok ({family}, {n} runs{grid})", highlight=False, markup=False, soft_wrap=True)
+        sweep = len(points) > 1 or bool(points[0][0].labels)
+        records.append({"config": str(path), "ok": True, "family": family, "runs": n,
+                        "sweep_points": len(points) if sweep else 0})
+        if format == "text":
+            grid = f", {len(points)} sweep points" if sweep else ""
+            out.print(f"{path}: ok ({family}, {n} runs{grid})", highlight=False, markup=False)
+    if format == "json":
+        typer.echo(json.dumps(records, indent=2))
     if failed:
         raise typer.Exit(2)
 
 
 @app.command()
-def options(family: str = typer.Argument("dc_motor", help="Family whose keys to list.")) -> None:
+def options(family: str = typer.Argument("dc_motor", metavar="FAMILY", help="Family whose keys to list."),
+            format: str = typer.Option("text", "--format", metavar="FORMAT",
+                                       help="text (for reading), json (for scripts) or md (a table).")) -> None:
     """List every config key of a family with its default and meaning."""
-    from rich.table import Table
+    from motorde_cli.options_cmd import render_options
 
-    from motorde.experiments.config import common_schema
-    from motorde.experiments.families import FAMILY_MODULES, get_family
-    from motorde.experiments.schema import describe
+    from motorde.experiments.families import FAMILY_MODULES
 
+    _format(format)
     if family not in FAMILY_MODULES:
         fail(f"family: {family!r} is not valid; allowed: {', '.join(FAMILY_MODULES)}")
-    table = Table("key", "default", "meaning", show_lines=False)
-    for key, default, doc in describe({**common_schema(tuple(FAMILY_MODULES)), **get_family(family).SCHEMA}):
-        table.add_row(key, default, doc)
-    Console().print(table)
+    typer.echo(render_options(family, format))
 
 
 from motorde_cli.stats_cmd import stats  # noqa: E402
@@ -145,6 +196,14 @@ app.command()(calibrate)
 
 from motorde_cli.compare_cmd import compare  # noqa: E402
 app.command()(compare)
+
+
+from motorde_cli.list_cmd import list_  # noqa: E402
+app.command("list")(list_)
+
+
+from motorde_cli.show_cmd import show  # noqa: E402
+app.command()(show)
 
 
 def main() -> None:  # pragma: no cover - console entry

@@ -35,9 +35,9 @@ def _rich(table, columns) -> RichTable:
 
 
 def stats(
-    results_dir: Path = typer.Argument(..., help="Results directory holding <experiment>/runs.csv."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Report directory (default: RESULTS_DIR/report)."),
-    n_boot: int = typer.Option(2000, "--n-boot", min=100, help="Bootstrap resamples for the A12 CIs."),
+    results_dir: Path = typer.Argument(..., metavar="RESULTS", help="Results directory holding <experiment>/runs.csv."),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="PATH", help="Report directory (default: RESULTS_DIR/report)."),
+    n_boot: int = typer.Option(2000, "--n-boot", min=100, metavar="N", help="Bootstrap resamples for the A12 CIs."),
     no_figures: bool = typer.Option(False, "--no-figures", help="Skip the figures."),
     quiet: bool = typer.Option(False, "--quiet", help="Do not print the tables."),
 ) -> None:

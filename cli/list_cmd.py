@@ -1,0 +1,111 @@
+"""`motorde list configs|algorithms|variants|runs [TARGET]`: what there is to run or to look at."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+
+from motorde.core.errors import UserError
+from motorde_cli.errors import print_error
+
+err = Console(stderr=True)
+WHAT = ("configs", "algorithms", "variants", "runs")
+
+
+def _configs(folder: Path) -> list[dict]:
+    from motorde.experiments.config import load_yaml
+    from motorde.experiments.cvt_calibration import is_calibration_config
+
+    if not folder.is_dir():
+        raise UserError(f"configs folder {folder}: not a directory")
+    recs = []
+    for path in sorted(folder.rglob("*.y*ml")):
+        try:
+            raw = load_yaml(path)
+        except UserError as exc:
+            recs.append({"config": str(path), "experiment": "", "family": "", "description": f"(unreadable: {exc})"})
+            continue
+        if not isinstance(raw, dict):
+            continue
+        family = "cvt calibration" if is_calibration_config(raw) else str(raw.get("family", "dc_motor"))
+        recs.append({"config": str(path), "experiment": str(raw.get("experiment", "")), "family": family,
+                     "description": " ".join(str(raw.get("description", "")).split())})
+    return recs
+
+
+def _algorithms(family: Optional[str]) -> list[dict]:
+    from motorde.experiments.families import FAMILY_MODULES, get_family
+
+    if family is not None and family not in FAMILY_MODULES:
+        raise UserError(f"family: {family!r} is not valid; allowed: {', '.join(FAMILY_MODULES)}")
+    recs = []
+    for fam in [family] if family else list(FAMILY_MODULES):
+        mod = get_family(fam)
+        names = mod.algorithm_names() if hasattr(mod, "algorithm_names") else getattr(mod, "ALGORITHMS", ())
+        recs += [{"family": fam, "algorithm": n} for n in names]
+    return recs
+
+
+def _variants(config: Optional[Path]) -> list[dict]:
+    if config is None:  # the DE variants every family's mde accepts
+        from motorde.optimisers.de_variants import VARIANTS
+
+        return [{"variant": n, "uses K": v.uses_K, "uses best": v.uses_best, "crossover": v.crossover}
+                for n, v in VARIANTS.items()]
+    from motorde.experiments.runner import plan
+
+    recs = []
+    for point, specs in plan(config):
+        seen = set()
+        for s in specs:
+            key = (s.algorithm["name"], s.variant["name"])
+            if key in seen:
+                continue
+            seen.add(key)
+            recs.append({"point": point.name, "algorithm": key[0], "variant": key[1],
+                         **{k: v for k, v in s.variant.items() if k != "name"},
+                         "runs": sum(1 for t in specs if (t.algorithm["name"], t.variant["name"]) == key)})
+    return recs
+
+
+def list_(
+    what: str = typer.Argument(..., metavar="WHAT", help="configs, algorithms, variants or runs."),
+    target: Optional[Path] = typer.Argument(None, metavar="TARGET",
+                                            help="configs: a folder (default configs/); algorithms: a family; "
+                                                 "variants: a config (default: every DE variant); runs: a "
+                                                 "results folder (default results/)."),
+    format: str = typer.Option("text", "--format", metavar="FORMAT", help="text or json."),
+) -> None:
+    """List configs, algorithms, variants (of a config) or stored runs."""
+    try:
+        if what not in WHAT:
+            raise UserError(f"WHAT: {what!r} is not valid; allowed: {', '.join(WHAT)}")
+        if format not in ("text", "json"):
+            raise UserError(f"--format: {format!r} is not valid; allowed: text, json")
+        if what == "configs":
+            recs = _configs(target or Path("configs"))
+        elif what == "algorithms":
+            recs = _algorithms(str(target) if target is not None else None)
+        elif what == "variants":
+            recs = _variants(target)
+        else:
+            from motorde.analysis.run_lookup import list_runs
+
+            recs = list_runs(target or Path("results")).to_dict("records")
+    except UserError as exc:
+        print_error(err, str(exc))
+        raise typer.Exit(2)
+    if format == "json":
+        typer.echo(json.dumps(recs, indent=2, default=str))
+        return
+    if not recs:
+        typer.echo(f"(no {what})")
+        return
+    cols = list(recs[0])
+    widths = {c: max(len(c), *(len(str(r.get(c, ""))) for r in recs)) for c in cols[:-1]}
+    typer.echo("  ".join(c.ljust(widths[c]) for c in cols[:-1]) + "  " + cols[-1])
+    for r in recs:
+        typer.echo("  ".join(str(r.get(c, "")).ljust(widths[c]) for c in cols[:-1]) + "  " + str(r.get(cols[-1], "")))

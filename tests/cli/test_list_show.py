@@ -1,0 +1,46 @@
+"""`motorde list configs|algorithms|variants|runs` and `motorde show RUN_ID`."""
+import json
+from pathlib import Path
+
+import pandas as pd
+from typer.testing import CliRunner
+
+from motorde_cli.main import app
+
+ROOT = Path(__file__).resolve().parents[2]
+RESULTS = ROOT / "results"
+
+
+def _json(*args):
+    res = CliRunner().invoke(app, [*args, "--format", "json"])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.stdout)
+
+
+def test_list():
+    configs = {Path(r["config"]).name: r for r in _json("list", "configs", str(ROOT / "configs"))}
+    assert configs["exp1.yaml"]["experiment"] == "exp1" and configs["cvt_mde.yaml"]["family"] == "cvt"
+    algs = {(r["family"], r["algorithm"]) for r in _json("list", "algorithms")}
+    assert {("dc_motor", "oracle"), ("dc_motor", "pso"), ("cvt", "goal_attainment")} <= algs
+    de = {r["variant"]: r["uses K"] for r in _json("list", "variants")}
+    assert de["current-to-rand/1"] is True and de["rand/1/bin"] is False and len(de) == 9
+    exp1 = {r["variant"]: r for r in _json("list", "variants", str(ROOT / "configs/exp1.yaml"))}
+    assert exp1["current-to-rand/1"]["K"] == 0.4 and exp1["oracle"]["runs"] == 1 and exp1["rand/1/bin"]["runs"] == 30
+    runs = _json("list", "runs", str(RESULTS))
+    assert len([r for r in runs if r["experiment"] == "exp1"]) == len(pd.read_csv(RESULTS / "exp1" / "runs.csv"))
+    assert CliRunner().invoke(app, ["list", "widgets"]).exit_code == 2
+
+
+def test_show():
+    row = pd.read_csv(RESULTS / "exp2" / "runs.csv").iloc[4]
+    run_id = f"mde__{row['variant'].replace('/', '-')}__s{row['seed']:03d}__{row['run_key'][:12]}"
+    rec = _json("show", run_id, str(RESULTS))
+    assert rec["experiment"] == "exp2" and rec["seed"] == row["seed"]
+    assert rec["summary"]["mean_abs_error"] == row["mean_abs_error"]
+    assert rec["provenance"]["run_key"] == row["run_key"]
+    # a prefix shared by exp1-exp3 is ambiguous; EXPERIMENT/prefix picks one
+    amb = CliRunner().invoke(app, ["show", run_id[:-13], str(RESULTS)])
+    assert amb.exit_code == 2 and "3 runs match" in amb.stderr
+    assert _json("show", "exp2/" + run_id[:-13], str(RESULTS))["run_id"] == run_id
+    missing = CliRunner().invoke(app, ["show", "nope", str(RESULTS)])
+    assert missing.exit_code == 2 and "no such run" in missing.stderr
