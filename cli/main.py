@@ -206,6 +206,10 @@ from motorde_cli.show_cmd import show  # noqa: E402
 app.command()(show)
 
 
+from motorde_cli.plot_cmd import plot  # noqa: E402
+app.command()(plot)
+
+
 def main() -> None:  # pragma: no cover - console entry
     app()
 

@@ -1,0 +1,68 @@
+"""`motorde plot RESULTS --run RUN_ID [--t T]` or `--experiment E --variant V --seed S`; `--experiment E`
+alone draws the median |e(t)| band of every variant."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+from rich.console import Console
+
+from motorde.core.errors import UserError
+from motorde_cli.errors import print_error
+
+err = Console(stderr=True)
+
+
+def plot(
+    results: Path = typer.Argument(Path("results"), metavar="RESULTS", help="Results folder (default results/)."),
+    run: Optional[str] = typer.Option(None, "--run", metavar="RUN_ID", help="The run to draw (`motorde list runs`)."),
+    experiment: Optional[str] = typer.Option(None, "--experiment", metavar="NAME",
+                                             help="With --variant and --seed: that run; alone: e(t) across runs."),
+    variant: Optional[List[str]] = typer.Option(None, "--variant", metavar="NAME",
+                                                help="The run's variant; across runs, only these (repeatable)."),
+    seed: Optional[int] = typer.Option(None, "--seed", metavar="N", help="The run's seed."),
+    t: Optional[float] = typer.Option(None, "--t", metavar="SECONDS",
+                                      help="Also draw the memory's Pareto front of the window at this time."),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="PATH", help="Figure folder (default RESULTS/plots)."),
+) -> None:
+    """Per-run figures: x2 and w_r, u and its bounds, |e|, p_bar against p, J1/J2/front size per
+    window, and the front at --t; or, for --experiment alone, the median |e(t)| with a 10-90 % band."""
+    from motorde.analysis import runplots
+    from motorde.analysis.figures import save
+    from motorde.analysis.run_lookup import find_run
+
+    folder = out if out is not None else Path(results) / "plots"
+    try:
+        if folder.exists() and not folder.is_dir():
+            raise UserError(f"--out {folder}: exists and is not a directory")
+        if run is None and experiment is not None and seed is None:
+            from motorde.analysis.report import load_results
+
+            exps = load_results(Path(results), [])
+            if experiment not in exps:
+                raise UserError(f"--experiment: {experiment!r} is not in {results}; allowed: {', '.join(exps)}")
+            exp = exps[experiment]
+            pairs = [(a, v) for a, v in exp.configured() if not variant or v in variant]
+            if not pairs:
+                raise UserError(f"--variant: {variant[0]!r} is not in {experiment}; allowed: "
+                                f"{', '.join(v for _, v in exp.configured())}")
+            fig, skipped = runplots.make_error_band(exp, pairs)
+            if fig is None:
+                raise UserError(f"--experiment {experiment}: no per-run arrays (runs/*.npz) found; only runs.csv "
+                                "is kept in git, re-run the config to recreate them")
+            paths = save(fig, folder, f"{experiment}_error_band")
+            if skipped:
+                err.print(f"warning: no per-run arrays for {', '.join(skipped)}", highlight=False, markup=False)
+        else:
+            if run is None and (variant is None or len(variant) != 1 or seed is None):
+                raise UserError("--run: missing; give --run RUN_ID, or --experiment, one --variant and --seed")
+            found = find_run(results, run_id=run, experiment=experiment, variant=variant[0] if variant else None,
+                             seed=seed)
+            paths = runplots.plot_run(found, folder, t=t)
+    except UserError as exc:
+        print_error(err, str(exc))
+        raise typer.Exit(2)
+    for p in paths:
+        if p.suffix == ".png":
+            typer.echo(f"{p} (also .pdf)")

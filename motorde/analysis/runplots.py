@@ -1,0 +1,188 @@
+"""`motorde plot`: figures of one stored DC-motor run, and of e(t) across runs.
+
+Per run (arrays of ``runs/<run_id>.npz``; shapes: T time steps, W windows, N stored front points):
+  velocity    x2(t) (``x[:, 1]``, (T,)) against the reference w_r (DC Sec. IV)
+  control     u(t) (``u``, (T,)) with u_min and u_max (DC eq. 12 bounds)
+  error       |e(t)| = |w_r - x2(t)| (the samples behind mean_abs_error)
+  parameters  p_bar(t) (``p_applied``, (T, 6)) against the true p(t) (``p_true``, DC Table 1)
+  windows     J1, J2 of the chosen solution and the front size, per window (``window_*``, (W,))
+  front       the memory's Pareto front (J1, J2) at one time t: ``window_front_J`` (N, 2), split
+              by ``window_front_count`` (W,) into the fronts of the successive windows
+Across runs:
+  error band  median |e(t)| over the seeds, with the 10-90 % band, one line per variant
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from motorde.analysis.figures import PARAM_LABELS, _t_start, _w_ref, save  # noqa: E402
+from motorde.core.errors import UserError  # noqa: E402
+
+FRONT_KEYS = ("window_front_J", "window_front_count")
+
+
+def error(arr: dict, w_ref: float) -> np.ndarray:
+    """|e(t)| = |w_r - x2(t)|, (T,)."""
+    return np.abs(w_ref - np.asarray(arr["x"], float)[:, 1])
+
+
+def front_at(arr: dict, t: float) -> tuple[float, np.ndarray]:
+    """(window start time, (n, 2) front J1, J2) of the last window that starts at or before ``t``."""
+    if not all(k in arr for k in FRONT_KEYS):
+        raise UserError("--t: this run's npz holds no per-window fronts (runs made before they were stored; "
+                        "re-run it with `motorde run ... --force`)")
+    wt = np.asarray(arr["window_t"], float)
+    if t < wt[0] or t > wt[-1] + (wt[-1] - wt[-2] if wt.size > 1 else 0.0):
+        raise UserError(f"--t: {t:g} is not valid; allowed: a time in [{wt[0]:g}, {wt[-1]:g}] s")
+    k = int(np.searchsorted(wt, t, side="right") - 1)
+    counts = np.asarray(arr["window_front_count"], int)
+    start = int(counts[:k].sum())
+    J = np.asarray(arr["window_front_J"], float)[start:start + counts[k]]
+    return float(wt[k]), J[np.argsort(J[:, 0])] if J.size else J.reshape(0, 2)
+
+
+def make_velocity(arr: dict, w_ref: float, title: str) -> plt.Figure:
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    ax.plot(arr["t"], np.full_like(arr["t"], w_ref), "k:", label=r"$w_r$")
+    ax.plot(arr["t"], arr["x"][:, 1], "-", color="C0", label=r"$x_2$")
+    ax.set(xlabel="t (s)", ylabel=r"$x_2$ (rad/s)", title=title)
+    ax.legend(fontsize=7, loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def make_control(arr: dict, bounds: tuple[float, float], title: str) -> plt.Figure:
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    ax.plot(arr["t"], arr["u"], "-", color="C1", label="u")
+    lo, hi = bounds
+    if np.isfinite(hi):
+        ax.axhline(hi, ls="--", color="r", lw=0.8, label=r"$u_{MAX}$")
+    if np.isfinite(lo):
+        ax.axhline(lo, ls="--", color="b", lw=0.8, label=r"$u_{MIN}$")
+    ax.set(xlabel="t (s)", ylabel="u (V)", title=title)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def make_error(arr: dict, w_ref: float, t_start: float, title: str) -> plt.Figure:
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    e = error(arr, w_ref)
+    ax.semilogy(arr["t"], np.maximum(e, 1e-12), "-", color="C3", lw=0.9, label="|e(t)|")
+    ax.axvline(t_start, color="grey", lw=0.8, ls=":", label=f"t_start = {t_start:g} s (metric from here)")
+    ax.set(xlabel="t (s)", ylabel="|e(t)| (rad/s)", title=title)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    return fig
+
+
+def make_parameters(arr: dict, title: str) -> plt.Figure:
+    fig, axes = plt.subplots(3, 2, figsize=(10, 7), squeeze=False)
+    for j, ax in enumerate(axes.ravel()):
+        ax.plot(arr["t"], arr["p_true"][:, j], "k:", label="true p(t)")
+        ax.plot(arr["t"], arr["p_applied"][:, j], "-", color="C2", lw=0.9, label=r"$\bar p(t)$ applied")
+        ax.set(xlabel="t (s)", ylabel=PARAM_LABELS[j])
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def make_windows(arr: dict, title: str) -> plt.Figure:
+    fig, axes = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
+    wt = arr["window_t"]
+    for ax, key, label in zip(axes, ("window_J1", "window_J2", "window_n_front"),
+                              (r"$J_1$ of the chosen $\bar p$", r"$J_2$ of the chosen $\bar p$", "front size")):
+        y = np.asarray(arr[key], float)
+        if key != "window_n_front" and (y[np.isfinite(y)] > 0).all():
+            ax.semilogy(wt, y, "-", lw=0.8)
+        else:
+            ax.plot(wt, y, "-", lw=0.8)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("window start t (s)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def make_front(arr: dict, t: float, title: str) -> plt.Figure:
+    t0, J = front_at(arr, t)
+    fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    if len(J):
+        ax.plot(J[:, 0], J[:, 1], "o-", ms=4, lw=0.8)
+    ax.set(xlabel=r"$J_1$ (modelling error)", ylabel=r"$J_2$ (sensitivity)",
+           title=f"{title}\nmemory front of the window starting at t = {t0:g} s ({len(J)} points)")
+    ax.ticklabel_format(axis="both", style="sci", scilimits=(-2, 3))
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def make_error_band(exp, variants: list[tuple[str, str]]) -> tuple[plt.Figure | None, list[str]]:
+    """Median |e(t)| over each variant's seeds with the 10-90 % band; also the variants skipped."""
+    w_ref = _w_ref(exp)
+    fig, ax = plt.subplots(figsize=(9, 4.2))
+    skipped, drawn = [], 0
+    for i, (alg, var) in enumerate(variants):
+        curves, t = [], None
+        for _, row in exp.select(alg, var).iterrows():
+            arr = exp.load_arrays(row)
+            if arr is not None and "t" in arr:
+                curves.append(error(arr, w_ref))
+                t = arr["t"]
+        if not curves:
+            skipped.append(var)
+            continue
+        E = np.vstack(curves)
+        lo, med, hi = np.nanquantile(E, [0.1, 0.5, 0.9], axis=0)
+        label = f"{var if alg == 'mde' else alg} ({len(curves)} runs)"
+        ax.fill_between(t, np.maximum(lo, 1e-12), np.maximum(hi, 1e-12), color=f"C{i % 10}", alpha=0.2, lw=0)
+        ax.semilogy(t, np.maximum(med, 1e-12), "-", color=f"C{i % 10}", lw=0.9, label=label)
+        drawn += 1
+    if not drawn:
+        plt.close(fig)
+        return None, skipped
+    ax.set(xlabel="t (s)", ylabel="|e(t)| (rad/s)",
+           title=f"{exp.name}: median |e(t)| over the seeds, band 10-90 %")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    return fig, skipped
+
+
+def plot_run(run, out: Path, t: float | None = None) -> list[Path]:
+    """Every per-run figure of ``run`` (a run_lookup.FoundRun) into ``out``; PNG and PDF."""
+    exp = run.experiment
+    if exp.family != "dc_motor":
+        raise UserError(f"--run: {run.run_id} is a {exp.family} run; plot draws DC-motor runs")
+    arr = run.arrays()
+    if arr is None:
+        raise UserError(f"--run: {exp.name}/{run.run_id}: per-run arrays not found ({exp.dir}/runs/{run.run_id}.npz); "
+                        "only runs.csv is kept in git, re-run the config to recreate them")
+    if t is not None:
+        front_at(arr, t)  # a bad --t fails before any file is written
+    w_ref = _w_ref(exp)
+    title = f"{exp.name} {run.row['variant']} seed {int(run.row['seed'])}"
+    figs = [("velocity", make_velocity(arr, w_ref, f"{title}: x2(t) and w_r")),
+            ("control", make_control(arr, exp.u_bounds(), f"{title}: u(t) and its bounds")),
+            ("error", make_error(arr, w_ref, _t_start(exp), f"{title}: |e(t)|")),
+            ("parameters", make_parameters(arr, rf"{title}: $\bar p(t)$ against the true p(t)")),
+            ("windows", make_windows(arr, f"{title}: per window"))]
+    if t is not None:
+        figs.append((f"front_t{t:g}", make_front(arr, t, title)))
+    out = Path(out)
+    paths: list[Path] = []
+    for name, fig in figs:
+        paths += save(fig, out, f"{run.run_id}_{name}")
+    return paths
