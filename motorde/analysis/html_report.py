@@ -1,0 +1,88 @@
+"""index.html: the report document (:mod:`motorde.analysis.report_doc`) as one self-contained page.
+
+Rendered with jinja2 (``templates/report.html.j2``, autoescaped). Figures are embedded as base64
+PNG data, every table sorts by a click on its header (numbers by value, through ``data-v``), and
+long cells such as a claim's evidence sit in a <details> element, one click away.
+"""
+from __future__ import annotations
+
+import base64
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+from jinja2 import Environment, PackageLoader, select_autoescape
+from markupsafe import Markup, escape
+
+from motorde.analysis.report_doc import Document, Section
+from motorde.analysis.tables import Table, fmt
+
+FOLD_COLUMNS = {"evidence", "explanation", "statement", "reasons"}  # long text: folded behind a click
+FOLD_AT = 90  # characters; shorter cells are shown as they are
+
+_INLINE = [
+    (re.compile(r"`([^`]+)`"), r"<code>\1</code>"),
+    (re.compile(r"\*\*([^*]+)\*\*"), r"<strong>\1</strong>"),
+    (re.compile(r"(?<![\w/])_([^_]+)_(?![\w/])"), r"<em>\1</em>"),
+    (re.compile(r"\[([^\]]+)\]\(([^)\s]+)\)"), r'<a href="\2">\1</a>'),
+]
+
+
+def inline(text: str) -> Markup:
+    """The Markdown subset of report text as HTML; the text itself is escaped first."""
+    out = str(escape(text))
+    for pat, rep in _INLINE:
+        out = pat.sub(rep, out)
+    return Markup(out)
+
+
+def _sort_value(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return str(int(v))
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        x = float(v)
+        if math.isnan(x):
+            return ""
+        return "1e308" if x == math.inf else ("-1e308" if x == -math.inf else repr(x))
+    return ""
+
+
+def table_view(t: Table) -> dict:
+    cols = [str(c) for c in t.frame.columns]
+    rows = []
+    for rec in t.frame.astype(object).itertuples(index=False, name=None):
+        cells = []
+        for c, v in zip(cols, rec):
+            text = fmt(v)
+            cells.append({"text": text, "v": _sort_value(v),
+                          "fold": c.lower() in FOLD_COLUMNS and len(text) > FOLD_AT})
+        rows.append(cells)
+    return {"name": t.name, "title": t.title, "columns": cols, "rows": rows, "notes": [inline(n) for n in t.notes]}
+
+
+def _png(path: Path) -> str:
+    return "data:image/png;base64," + base64.b64encode(Path(path).read_bytes()).decode("ascii")
+
+
+def section_view(sec: Section, depth: int) -> dict:
+    items = []
+    for para in sec.text:
+        items.append({"li": para.startswith("- "), "html": inline(para[2:] if para.startswith("- ") else para)})
+    return {"title": sec.title, "anchor": sec.anchor, "depth": min(depth, 6), "text": items,
+            "tables": [table_view(t) for t in sec.tables],
+            "figures": [{"src": _png(f.path), "name": f.path.stem, "caption": f.caption} for f in sec.figures
+                        if Path(f.path).exists()],
+            "children": [section_view(c, depth + 1) for c in sec.children]}
+
+
+def render(doc: Document) -> str:
+    env = Environment(loader=PackageLoader("motorde.analysis", "templates"), autoescape=select_autoescape(["j2", "html"]),
+                      trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
+    tpl = env.get_template("report.html.j2")
+    return tpl.render(title=doc.title, sections=[section_view(s, 2) for s in doc.sections])
+
+
+def write_html(doc: Document, path: Path) -> Path:
+    path.write_text(render(doc), encoding="utf-8")
+    return path
