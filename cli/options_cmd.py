@@ -15,7 +15,7 @@ def option_rows(family: str) -> list[tuple[str, str, str]]:
     """(key, default as written in YAML-ish Python repr, meaning) for ``family``'s schema."""
     from motorde.experiments.config import common_schema
     from motorde.experiments.families import FAMILY_MODULES, get_family
-    from motorde.experiments.schema import describe
+    from motorde.core.schema import describe
 
     return describe({**common_schema(tuple(FAMILY_MODULES)), **get_family(family).SCHEMA})
 
