@@ -178,6 +178,12 @@ def canonical_sweep_key(key: Any, schema: dict) -> str:
                       "controller.u_max, F or algorithms[0].variants[0].F")
 
 
+def _uses_k(name) -> bool:
+    from motorde.optimisers.de_variants import VARIANTS
+
+    return name in VARIANTS and VARIANTS[name].uses_K
+
+
 def _set_path(raw: dict, key: str, value: Any, where: str) -> None:
     """Put ``value`` at ``key`` in the raw config (creating missing sections)."""
     if key in ("F", "K"):
@@ -185,12 +191,13 @@ def _set_path(raw: dict, key: str, value: Any, where: str) -> None:
         for entry in raw.get("algorithms") or []:
             if isinstance(entry, dict) and entry.get("name") == "mde" and isinstance(entry.get("variants"), list):
                 for v in entry["variants"]:
-                    if isinstance(v, dict):
+                    # K only where the variant has one (a K elsewhere is a config error)
+                    if isinstance(v, dict) and (key == "F" or _uses_k(v.get("name"))):
                         v[key] = value
                         hits += 1
         if not hits:
-            raise ConfigError(where, "(nothing to sweep)", f"{key} applies to the variants of algorithm mde; "
-                              "this config has none")
+            raise ConfigError(where, "(nothing to sweep)", f"{key} applies to the variants of algorithm mde"
+                              + (" that have a K (current-to-*)" if key == "K" else "") + "; this config has none")
         return
     steps: list = []
     for part in key.split("."):

@@ -47,6 +47,8 @@ def _variant_entry_check(v) -> str | None:
         return f"variant keys name, F, K (unknown: {', '.join(sorted(map(str, unknown)))})"
     if v.get("name") not in VARIANTS:
         return "variant name one of " + ", ".join(VARIANTS)
+    if "K" in v and not VARIANTS[v["name"]].uses_K:  # DC eq. 26: only the current-to-* mutations have a K
+        return "no K for this variant (K belongs to " + ", ".join(n for n, d in VARIANTS.items() if d.uses_K) + ")"
     for key in ("F", "K"):
         val = v.get(key, 0.0 if key == "K" else None)
         if not isinstance(val, (int, float)) or isinstance(val, bool) or not (0.0 < val <= 2.0 or (key == "K" and val == 0.0)):

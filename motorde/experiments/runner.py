@@ -29,15 +29,16 @@ def expand(cfg: dict, n_seeds: int | None = None, variants: list[str] | None = N
     fam = get_family(cfg["family"])
     n = cfg["seeds"] if n_seeds is None else n_seeds
     if variants:
-        known = {v["name"] for a in cfg["algorithms"] for v in a["variants"]}
+        # a variant name, or an algorithm name for all its variants (pso, nsga2 and the oracle have
+        # one variant named after them); what is not named does not run, the oracle included
+        known = {v["name"] for a in cfg["algorithms"] for v in a["variants"]} | {a["name"] for a in cfg["algorithms"]}
         unknown = [v for v in variants if v not in known]
         if unknown:
             raise UserError(f"--variant: {unknown[0]!r} is not in this config; allowed: {', '.join(sorted(known))}")
     specs = []
     for alg in cfg["algorithms"]:
-        has_variants = len(alg["variants"]) > 1 or alg["variants"][0]["name"] != alg["name"]
         for var in alg["variants"]:
-            if variants and has_variants and var["name"] not in variants:
+            if variants and var["name"] not in variants and alg["name"] not in variants:
                 continue
             seeds = [0] if fam.deterministic(cfg, alg["name"]) else range(n)
             for s in seeds:

@@ -232,11 +232,30 @@ def collect(cfg: dict, exp_dir: Path, labels: dict | None = None) -> pd.DataFram
     return df[first + [c for c in TIMING_COLUMNS + PROVENANCE_COLUMNS if c in df.columns]]
 
 
+def parquet_bytes(df: pd.DataFrame) -> bytes:
+    """``df`` as Parquet (pyarrow): typed columns (bool, int, float with inf/NaN kept) for tools that
+    read runs without parsing CSV. A column pyarrow cannot type (mixed values) is stored as text."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        table = pa.Table.from_pandas(df, preserve_index=False)
+    except (pa.ArrowInvalid, pa.ArrowTypeError):
+        mixed = {c: df[c].map(lambda v: None if v is None or (isinstance(v, float) and v != v) else str(v))
+                 for c in df.columns if df[c].dtype == object}
+        table = pa.Table.from_pandas(df.assign(**mixed), preserve_index=False)
+    buf = pa.BufferOutputStream()
+    pq.write_table(table, buf)
+    return buf.getvalue().to_pybytes()
+
+
 def write_runs_csv(cfg: dict, exp_dir: Path, labels: dict | None = None) -> pd.DataFrame:
-    """Rebuild runs.csv (and resolved_config.yaml) from the per-run files, under the folder lock."""
+    """Rebuild runs.csv and runs.parquet (same rows) and resolved_config.yaml from the per-run
+    files, under the folder lock."""
     with locked(exp_dir):
         df = collect(cfg, exp_dir, labels)
         atomic_write_bytes(exp_dir / "runs.csv", df.to_csv(index=False).encode())
+        atomic_write_bytes(exp_dir / "runs.parquet", parquet_bytes(df))
         resolved = {k: v for k, v in cfg.items() if k not in ("out",)}
         if labels:
             resolved["sweep_point"] = dict(labels)

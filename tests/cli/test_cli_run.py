@@ -10,7 +10,7 @@ REQUIRED = ["experiment", "algorithm", "variant", "seed", "mean_abs_error", "max
             "u_max", "diverged", "wall_seconds", "motorde_version", "git_commit", "config_hash"]
 
 
-def test_exp1_two_seeds_one_variant_plus_oracle(tmp_path):
+def test_exp1_two_seeds_one_variant(tmp_path):
     cmd = [sys.executable, "-m", "motorde_cli.main", "run", str(ROOT / "configs/exp1.yaml"), "--seeds", "2",
            "--variant", "current-to-rand/1", "--out", str(tmp_path), "--quiet"]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
@@ -19,7 +19,7 @@ def test_exp1_two_seeds_one_variant_plus_oracle(tmp_path):
     assert set(REQUIRED) <= set(df.columns)
     mde = df[df.algorithm == "mde"]
     assert len(mde) == 2 and set(mde.seed) == {0, 1} and set(mde.variant) == {"current-to-rand/1"}
-    assert (df.algorithm == "oracle").sum() == 1
+    assert (df.algorithm == "oracle").sum() == 0  # a variant filter runs only what it names
     assert not df.diverged.any() and df.mean_abs_error.map(float).lt(5.0).all()
     npz = list((tmp_path / "exp1" / "runs").glob("mde__current-to-rand-1__s000__*.npz"))
     assert len(npz) == 1
