@@ -37,7 +37,7 @@ def plot(
         if folder.exists() and not folder.is_dir():
             raise UserError(f"--out {folder}: exists and is not a directory")
         if run is None and experiment is not None and seed is None:
-            from motorde.analysis.report import load_results
+            from motorde.analysis.results import load_results
 
             exps = load_results(Path(results), [])
             if experiment not in exps:

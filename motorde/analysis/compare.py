@@ -102,7 +102,7 @@ def load_runs(results_dirs: list[Path]) -> tuple[pd.DataFrame, list[str]]:
     Columns: the runs.csv columns plus ``experiment`` (the base name), ``point`` (sweep point
     label, '' outside a sweep), ``base_seed`` (NaN when no resolved config was kept) and ``source``.
     """
-    from motorde.analysis.report import load_results
+    from motorde.analysis.results import load_results
 
     frames, warnings = [], []
     for d in results_dirs:

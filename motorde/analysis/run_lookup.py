@@ -41,7 +41,7 @@ class FoundRun:
 
 
 def _all_rows(results: Path) -> list[tuple[object, pd.Series]]:
-    from motorde.analysis.report import load_results
+    from motorde.analysis.results import load_results
 
     out = []
     for exp in load_results(Path(results), []).values():
