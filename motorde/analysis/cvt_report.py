@@ -21,18 +21,29 @@ from motorde.experiments.cvt_family import DESIGN_COLUMNS, make_problem, publish
 from motorde.optimisers.pareto import dominates, nondominated_mask
 
 
-def _find(results_dir: Path, warnings: list[str]) -> dict[str, tuple[dict, pd.DataFrame, Path]]:
+def _configs(results_dir: Path, warnings: list[str], experiments: dict | None):
+    """(folder, resolved cfg) of every experiment: the loader's (which stands the shipped config in
+    for a git-ignored resolved_config.yaml) when given, else each resolved_config.yaml."""
+    if experiments is not None:
+        return [(e.dir, e.config) for e in experiments.values()]
+    out = []
+    for cfg_path in sorted(Path(results_dir).glob("*/resolved_config.yaml")):
+        try:
+            out.append((cfg_path.parent, yaml.safe_load(cfg_path.read_text())))
+        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+            warnings.append(f"{cfg_path.parent.name}: resolved_config.yaml unreadable ({type(exc).__name__}); "
+                            "not used for the CVT tables")
+    return out
+
+
+def _find(results_dir: Path, warnings: list[str], experiments: dict | None = None
+          ) -> dict[str, tuple[dict, pd.DataFrame, Path]]:
     """{'ga': ..., 'mde': ...}: (resolved cfg, runs frame, experiment folder) of CVT experiments.
 
     An unreadable resolved_config.yaml or runs.csv is named in ``warnings`` and skipped."""
     found: dict = {}
-    for cfg_path in sorted(Path(results_dir).glob("*/resolved_config.yaml")):
-        try:
-            cfg = yaml.safe_load(cfg_path.read_text())
-        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-            warnings.append(f"{cfg_path.parent.name}: resolved_config.yaml unreadable ({type(exc).__name__}); "
-                            "not used for the CVT tables")
-            continue
+    for folder, cfg in _configs(results_dir, warnings, experiments):
+        cfg_path = folder / "resolved_config.yaml"
         if not isinstance(cfg, dict) or cfg.get("family") != "cvt":
             continue
         runs = cfg_path.parent / "runs.csv"
@@ -61,8 +72,16 @@ def _save(fig, stem: Path) -> None:
     fig.savefig(stem.with_suffix(".pdf"), bbox_inches="tight", metadata=PDF_METADATA)
 
 
-def _mde_fronts(exp_dir: Path, df: pd.DataFrame) -> list[tuple[int, np.ndarray, np.ndarray]]:
+def _mde_fronts(exp_dir: Path, df: pd.DataFrame, experiment=None) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """(seed, front_J, front_X) of each MDE run with per-run arrays, by seed. Through the
+    loader's ``experiment.load_arrays`` when given (npz, else the report's figure cache)."""
     out = []
+    if experiment is not None:
+        for _, row in df.iterrows():
+            arr = experiment.load_arrays(row)
+            if arr is not None and "front_J" in arr:
+                out.append((int(row["seed"]), arr["front_J"], arr["front_X"]))
+        return sorted(out, key=lambda t: t[0])
     for path in sorted((exp_dir / "runs").glob("mde__*.npz")):
         key = path.stem.split("__")[-1]
         match = df[df["run_key"].astype(str).str.startswith(key)] if "run_key" in df else df.iloc[:0]
@@ -74,7 +93,8 @@ def _mde_fronts(exp_dir: Path, df: pd.DataFrame) -> list[tuple[int, np.ndarray, 
 
 
 def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | None = None,
-                     warnings: list[str] | None = None) -> list[dict]:
+                     warnings: list[str] | None = None, experiments: dict | None = None,
+                     tables_out: list | None = None) -> list[dict]:
     """Write the CVT tables and figures; return the claims rows (empty if no CVT results).
 
     ``written``, when given, receives the stem of every table (``tables/cvt_*``) and figure
@@ -84,7 +104,7 @@ def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | Non
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    found = _find(Path(results_dir), [] if warnings is None else warnings)
+    found = _find(Path(results_dir), [] if warnings is None else warnings, experiments)
     if not found:
         return []
     out_dir = Path(out_dir)
@@ -93,8 +113,11 @@ def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | Non
 
     def table(df: pd.DataFrame, name: str, caption: str = "") -> None:
         # 6 digits: Table IV's designs and objectives differ from row to row in the 4th digit
-        write_table(Table(name, caption, df, digits=6), tables)
+        t = Table(name, caption, df, digits=6)
+        write_table(t, tables)
         written.append(tables / name)
+        if tables_out is not None:
+            tables_out.append(t)
 
     def save(fig, name: str) -> None:
         _save(fig, figures / name)
@@ -211,7 +234,7 @@ def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | Non
                            "hypervolume": mde["hypervolume"], "CR": mde["CR"], "wall_seconds": mde["wall_seconds"]})
         table(t3, "cvt_table_III", f"Table III: non-dominated solutions per MDE run (paper mean "
                     f"{np.mean(pt3['n_nondominated']):.1f} in {np.mean(pt3['hours']):.2f} h)")
-        fronts = _mde_fronts(exp_dir, mde)
+        fronts = _mde_fronts(exp_dir, mde, next((e for e in (experiments or {}).values() if e.dir == exp_dir), None))
         ref = np.asarray(mcfg.get("hypervolume_ref", [1.3, 1400.0]), float)
         if fronts:
             J = np.concatenate([f[1] for f in fronts])

@@ -205,6 +205,53 @@ def make_parameters(selected) -> plt.Figure | None:
     return fig
 
 
+def make_sweep(base: str, members: list) -> plt.Figure | None:
+    """Per-run mean |e| against each swept value of one sweep: one panel per swept key, a box per
+    value and variant (values pooled over the other swept keys), log axis when all are positive."""
+    points = [(exp, exp.config.get("sweep_point") or {}) for exp in members]
+    keys = sorted({k for _, sp in points for k in sp})
+    if not keys:
+        return None
+    variants = []
+    for exp, _ in points:
+        for a, v in exp.configured():
+            if (a, v) not in variants and not exp.select(a, v).empty:
+                variants.append((a, v))
+    fig, axes = plt.subplots(len(keys), 1, figsize=(9, 3.4 * len(keys)), squeeze=False)
+    allpos = True
+    for ax, key in zip(axes[:, 0], keys):
+        values = sorted({repr(sp.get(key)) for _, sp in points if key in sp},
+                        key=lambda r: (0, float(r)) if r.replace(".", "", 1).replace("-", "", 1).isdigit() else (1, r))
+        width = 0.8 / max(len(variants), 1)
+        for j, (a, v) in enumerate(variants):
+            data, pos = [], []
+            for i, val in enumerate(values):
+                e = np.concatenate([exp.select(a, v)["mean_abs_error"].to_numpy(float) for exp, sp in points
+                                    if repr(sp.get(key)) == val] or [np.empty(0)])
+                e = e[np.isfinite(e)]
+                if e.size:
+                    allpos &= bool((e > 0).all())
+                    data.append(e)
+                    pos.append(i + (j - (len(variants) - 1) / 2) * width)
+            if data:
+                bp = ax.boxplot(data, positions=pos, widths=width * 0.9, patch_artist=True, manage_ticks=False)
+                for box in bp["boxes"]:
+                    box.set_facecolor(f"C{j % 10}")
+                    box.set_alpha(0.5)
+                ax.plot([], [], "s", color=f"C{j % 10}", alpha=0.5, label=v if a == "mde" else a)
+        ax.set_xticks(range(len(values)), values)
+        ax.set_xlabel(key)
+        ax.set_ylabel("per-run mean |e| (rad/s)")
+        ax.grid(alpha=0.3, axis="y")
+        ax.legend(fontsize=7)
+    if allpos:
+        for ax in axes[:, 0]:
+            ax.set_yscale("log")
+    fig.suptitle(f"Sweep {base}: per-run mean velocity error against the swept value")
+    fig.tight_layout()
+    return fig
+
+
 # no creation date in the PDFs, so that re-running `motorde stats` on the same runs rewrites
 # byte-identical figure files and a committed report shows no spurious changes
 PDF_METADATA = {"CreationDate": None}

@@ -1,35 +1,59 @@
 """`motorde stats`: assemble the report from the loaded results, the tables and the claims.
 
 Output layout (``out``, default ``<results>/report``):
-  tables/<name>.{csv,md,tex}   Tables 2-8 beside the paper, data quality, p-value check, claims
-  figures/<name>.{png,pdf}     Figs 2-4, box plots, p_bar(t) vs p(t)
-  claims.csv                   C1-C6 (+ the CVT claims when there are CVT results)
-  REPORT.md                    everything pulled together
+  REPORT.md, index.html        the same document (report_doc), Markdown and one self-contained page
+  tables/<name>.{csv,md,tex}   every table
+  figures/<name>.{png,pdf}     Figs 2-4, box plots, p_bar(t) vs p(t), sweep plots, CVT fronts
+  claims.csv                   the DC-motor claims C1-C6 and the CVT claims, one layout
+  figure_data.npz              the per-run arrays the figures drew (see results.ArrayCache)
 
-Partial results are expected: missing experiments, variants and seeds are named, diverged (inf)
-and faulty (NaN) runs are counted, and everything that can be computed still is.
+The document leads with a one-line verdict per claim and the fidelity and data-quality
+headlines; then the user's own experiments and sweeps; then the papers' tables, shown only for
+experiments whose settings match the shipped paper config (else a note names the keys that
+differ). Partial results are expected: missing experiments, variants and seeds are named,
+diverged (inf) and faulty (NaN) runs are counted, and everything that can be computed still is.
+
+Writing is safe: the report is built in a scratch folder beside ``out`` and moved in at the end.
+Without an explicit ``out`` an existing report is only replaced when nothing it holds would be
+lost (a fresh clone has no per-run arrays, but figure_data.npz redraws the same figures); else
+UserError, unless ``force``.
 
 By job: :mod:`~motorde.analysis.results` loads the runs, :mod:`~motorde.analysis.dc_tables`
-builds the DC-motor tables and tests, :mod:`~motorde.analysis.cvt_report` the CVT ones; this
-module writes them, the claims and REPORT.md.
+builds the DC-motor tables and tests, :mod:`~motorde.analysis.cvt_report` the CVT ones,
+:mod:`~motorde.analysis.html_report` renders index.html; this module writes the rest.
 """
 from __future__ import annotations
 
+import os
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from motorde.analysis import statistics
 from motorde.analysis.cvt_report import write_cvt_report
 from motorde.analysis.dc_tables import (comparisons, data_quality, performance_tables, pvalue_check_table,
                                         sweep_tables, wilcoxon_tables)
-from motorde.analysis.results import Experiment, load_results
-from motorde.analysis.tables import Table, to_markdown, write_table
+from motorde.analysis.report_doc import Document, Figure, Section, write_markdown
+from motorde.analysis.results import ArrayCache, Experiment, load_results
+from motorde.analysis.tables import Table, write_table
 from motorde.core.errors import UserError
 
+# REPORT.md sits in results/report/; links to the docs are written for that place, so the report
+# is the same file wherever --out puts it.
+DOCS = "../../docs"
+REASONS = {"DC": f"{DOCS}/reproduction.md#1-dc-motor-paper-headline-result",
+           "DC-why": f"{DOCS}/reproduction.md#2-why-the-closed-loop-is-fragile-two-measured-facts",
+           "CVT": f"{DOCS}/reproduction-cvt.md"}
+CLAIM_EVIDENCE = {"C1": "table6_wilcoxon", "C2": "table7_wilcoxon", "C3": "table8_wilcoxon", "C4": "table8_wilcoxon",
+                  "C5": "table2_exp1", "C6": "data_quality"}
+CLAIM_COLUMNS = ["paper", "claim", "statement", "verdict", "ours", "in the paper", "evidence"]
+MANAGED = ("REPORT.md", "index.html", "claims.csv", "figure_data.npz", "tables", "figures")
+PAPER_DC = "DC-motor on-line controller tuning (IEEE Access 2017)"
+PAPER_CVT = "CVT concurrent design (IJNME 2007)"
 
-# --- orchestration ------------------------------------------------------------------------------
 
 @dataclass
 class ReportResult:
@@ -40,15 +64,7 @@ class ReportResult:
     warnings: list[str]
     experiments: list[str]
     cvt_tables: list[Path] = field(default_factory=list)  # stems of tables/cvt_*.{csv,md,tex}
-
-
-def _cvt_claims(results_dir: Path, out_dir: Path, experiments: dict[str, Experiment],
-                warnings: list[str], written: list[Path]) -> list[dict]:
-    """The CVT claims rows; the CVT tables and figures written go to ``written`` (stems)."""
-    if not any("cvt" in e.family.lower() or e.name.lower().startswith("cvt") for e in experiments.values()):
-        return []
-    rows = write_cvt_report(results_dir, out_dir, written=written, warnings=warnings)
-    return [dict(r) for r in (rows or [])]
+    document: Document | None = None
 
 
 def benchmark_tables(others: dict[str, Experiment]) -> list[Table]:
@@ -69,51 +85,212 @@ def benchmark_tables(others: dict[str, Experiment]) -> list[Table]:
     return tables
 
 
-def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
-                 figures: bool = True) -> ReportResult:
-    from motorde.analysis import claims as claims_mod
+# --- the user's own experiments -----------------------------------------------------------------
 
+def user_table(exp: Experiment) -> Table:
+    """mean_abs_error per algorithm and variant of one experiment that is not a paper config."""
+    rows = []
+    for alg, var in exp.configured():
+        g = exp.select(alg, var)
+        if g.empty:
+            continue
+        e = g["mean_abs_error"].to_numpy(float)
+        s = statistics.summarise(e, g.get("std_abs_error", np.nan * e), g.get("n_error_samples", np.nan * e),
+                                 g.get("mean_nds"))
+        fin = e[np.isfinite(e)]
+        rows.append({"algorithm": alg, "variant": var, "runs": s.n_runs, "diverged": s.n_diverged, "mean": s.mean,
+                     "median": float(np.median(fin)) if fin.size else np.nan, "std of run means": s.std_of_means,
+                     "best": s.best, "worst": s.worst, "mean_nds": s.mean_nds})
+    return Table(f"user_{exp.name}", f"{exp.name}: per-run mean |e| per algorithm and variant", pd.DataFrame(rows),
+                 ["mean/median/best/worst over the runs' mean |e| (rad/s); diverged runs are left out and make "
+                  "worst inf. Compare variants with `motorde compare`."])
+
+
+def _sweep_groups(experiments: dict[str, Experiment]) -> dict[str, list[Experiment]]:
+    groups: dict[str, list[Experiment]] = {}
+    for exp in experiments.values():
+        if exp.config.get("sweep_point"):
+            groups.setdefault(exp.name.split("__")[0], []).append(exp)
+    return groups
+
+
+# --- the claims, one layout for both papers ----------------------------------------------------
+
+def unify_claims(dc_rows: list[dict], cvt_rows: list[dict]) -> list[dict]:
+    """DC rows {claim, statement, verdict, evidence, paper (the rule on the paper's numbers)} and
+    CVT rows {claim, description, paper (its value), reproduced, verdict, evidence} as one layout."""
+    out = []
+    for r in dc_rows:
+        out.append({"paper": "DC", "claim": r["claim"], "statement": r.get("statement", ""), "verdict": r["verdict"],
+                    "ours": r.get("evidence", ""),
+                    "in the paper": f"same test on the paper's numbers: {r['paper']}" if r.get("paper") else "",
+                    "evidence": f"tables/{CLAIM_EVIDENCE[r['claim']]}.csv" if r["claim"] in CLAIM_EVIDENCE else ""})
+    for r in cvt_rows:
+        out.append({"paper": "CVT", "claim": r["claim"], "statement": r.get("description", r.get("statement", "")),
+                    "verdict": r["verdict"], "ours": r.get("reproduced", ""), "in the paper": r.get("paper", ""),
+                    "evidence": r.get("evidence", "")})
+    return out
+
+
+def _first_sentence(text: str, short: int = 120) -> str:
+    """``text`` when short, else its first sentence (a summary line stays one line)."""
+    text = str(text or "")
+    cut = text.find(". ")
+    return text if len(text) <= short or cut < 0 else text[:cut + 1]
+
+
+# --- headlines ------------------------------------------------------------------------------------
+
+def fidelity_headline(perf: list[Table]) -> str:
+    ratios = np.concatenate([t.frame["mean ratio"].to_numpy(float) for t in perf if "mean ratio" in t.frame]
+                            or [np.empty(0)])
+    ratios = ratios[np.isfinite(ratios)]
+    if not ratios.size:
+        return ""
+    within = int(((ratios >= 0.5) & (ratios <= 2.0)).sum())
+    return (f"**Fidelity** (Tables 2-5): our mean |e| is within a factor of 2 of the paper's for {within} of "
+            f"{ratios.size} rows; median ratio ours/paper {np.median(ratios):.2f}. Why they differ: "
+            f"[docs/reproduction.md]({REASONS['DC']}).")
+
+
+def quality_headline(dq: Table) -> str:
+    f = dq.frame
+    if f.empty:
+        return ""
+    missing = int((f["expected"] - f["runs"]).clip(lower=0).sum())
+    return (f"**Data quality**: {int(f['runs'].sum())} DC-motor runs in {f['experiment'].nunique()} experiment(s); "
+            f"{int(f['diverged'].sum())} diverged, {int(f['faulty (NaN)'].sum())} faulty, {missing} configured "
+            "run(s) missing ([data quality](#data-quality)).")
+
+
+# --- orchestration ------------------------------------------------------------------------------
+
+def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
+                 figures: bool = True, force: bool = False) -> ReportResult:
     results_dir = Path(results_dir)
-    warnings: list[str] = []
-    everything = load_results(results_dir, warnings)
-    experiments = {k: v for k, v in everything.items() if v.family == "dc_motor"}
-    others = {k: v for k, v in everything.items() if v.family != "dc_motor"}
     out_dir = Path(out) if out is not None else results_dir / "report"
     if out_dir.exists() and not out_dir.is_dir():
         raise UserError(f"--out {out_dir}: exists and is not a directory")
+    warnings: list[str] = []
+    everything = load_results(results_dir, warnings)
+    # the committed report's cache first: it is what a fresh clone has
+    cache = ArrayCache([p for p in (results_dir / "report" / "figure_data.npz", out_dir / "figure_data.npz")
+                        if p.exists()])
+    for exp in everything.values():
+        exp.cache = cache
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    scratch = out_dir.parent / f".{out_dir.name}.building-{os.getpid()}"
+    shutil.rmtree(scratch, ignore_errors=True)
+    try:
+        res = _build(results_dir, scratch, everything, warnings, n_boot, figures, cache)
+        _move_in(scratch, out_dir, check_loss=out is None and not force)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    res.out_dir = out_dir
+    res.figures = [out_dir / p.relative_to(scratch) for p in res.figures]
+    res.cvt_tables = [out_dir / p.relative_to(scratch) for p in res.cvt_tables]
+    if res.document is not None:
+        res.document.root = out_dir
+    return res
+
+
+def _files(folder: Path) -> set[str]:
+    out = set()
+    for item in MANAGED:
+        p = folder / item
+        if p.is_file():
+            out.add(item)
+        elif p.is_dir():
+            out |= {q.relative_to(folder).as_posix() for q in p.rglob("*") if q.is_file()}
+    return out
+
+
+def _move_in(scratch: Path, out_dir: Path, check_loss: bool) -> None:
+    if check_loss and out_dir.is_dir():
+        lost = sorted(_files(out_dir) - _files(scratch))
+        if lost:
+            raise UserError(f"stats: the new report would drop {len(lost)} file(s) of {out_dir} (e.g. {lost[0]}), "
+                            "so it was left as it is; write the report elsewhere with --out DIR, or replace it "
+                            "with --force")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for item in MANAGED:
+        old, new = out_dir / item, scratch / item
+        if old.is_dir():
+            shutil.rmtree(old)
+        elif old.exists():
+            old.unlink()
+        if new.exists():
+            shutil.move(str(new), str(old))
+
+
+def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], warnings: list[str], n_boot: int,
+           figures: bool, cache: ArrayCache) -> ReportResult:
+    from motorde.analysis import claims as claims_mod
+    from motorde.analysis.html_report import write_html
+
+    dc = {k: v for k, v in everything.items() if v.family == "dc_motor"}
+    others = {k: v for k, v in everything.items() if v.family != "dc_motor"}
+    matches = {k: v.paper_match() for k, v in dc.items()}
+    paper = {k: v for k, v in dc.items() if matches[k][0]}
+    user = {k: v for k, v in dc.items() if not matches[k][0] and not v.config.get("sweep_point")}
     tdir, fdir = out_dir / "tables", out_dir / "figures"
     tdir.mkdir(parents=True, exist_ok=True)
     fdir.mkdir(parents=True, exist_ok=True)
 
-    dq = data_quality(experiments)
-    perf, summaries = performance_tables(experiments)
-    comps = comparisons(experiments, n_boot=n_boot)
-    wil = wilcoxon_tables(comps)
-    pcheck = pvalue_check_table()
-    claim_rows = claims_mod.evaluate(experiments, summaries, comps)
+    dq = data_quality(dc)
+    perf_all, summaries = performance_tables(paper)
+    perf = [t for t in perf_all if t.name.split("_", 1)[1] in paper]
+    comps = comparisons(paper, n_boot=n_boot)
+    wil_all = wilcoxon_tables(comps)
+    wil = [t for t, rows in zip(wil_all, comps.values()) if any(c.available for c in rows)]
+    pcheck = pvalue_check_table() if wil else None
+    dc_claims = claims_mod.evaluate(paper, summaries, comps) if paper else []
     cvt_files: list[Path] = []
-    claim_rows += _cvt_claims(results_dir, out_dir, everything, warnings, cvt_files)
+    cvt_table_objs: list[Table] = []
+    cvt_claims = write_cvt_report(results_dir, out_dir, written=cvt_files, warnings=warnings,
+                                  experiments=everything, tables_out=cvt_table_objs) \
+        if any(e.family == "cvt" or e.name.lower().startswith("cvt") for e in everything.values()) else []
     cvt_tables = [p for p in cvt_files if p.parent == tdir]
-    claims_table = Table("claims", "Claims of the paper and their verdicts", pd.DataFrame(
-        claim_rows, columns=["claim", "statement", "verdict", "evidence"] +
-        sorted({k for r in claim_rows for k in r} - {"claim", "statement", "verdict", "evidence"})))
-    tables = [dq, *perf, *wil, pcheck, *sweep_tables(experiments), *benchmark_tables(others), claims_table]
+    claim_rows = unify_claims(dc_claims, [dict(r) for r in cvt_claims or []])
+    claims_table = Table("claims", "Claims of the papers and their verdicts",
+                         pd.DataFrame(claim_rows, columns=CLAIM_COLUMNS),
+                         ["ours: what these runs give. in the paper: for C1-C6, the verdict the same test gives on "
+                          "the paper's own printed numbers (Tables 2-8); for the CVT claims, what the paper reports. "
+                          "evidence: the table or figure behind the verdict."])
+    user_tables = [user_table(e) for e in user.values()]
+    sweeps = sweep_tables(dc)
+    bench = benchmark_tables(others)
+    tables = [dq, *perf, *wil, *([pcheck] if pcheck else []), *user_tables, *sweeps, *bench, claims_table]
     for t in tables:
         write_table(t, tdir)
     claims_table.frame.to_csv(out_dir / "claims.csv", index=False)
 
     fig_paths: list[Path] = []
+    sweep_figs: dict[str, Path] = {}
     if figures:
         from motorde.analysis import figures as figs
-        fig_paths = figs.all_figures(experiments, fdir, warnings)
+        fig_paths = figs.all_figures(paper, fdir, warnings)
+        for base, members in _sweep_groups(dc).items():
+            fig = figs.make_sweep(base, members)
+            if fig is not None:
+                paths = figs.save(fig, fdir, f"sweep_{base}")
+                sweep_figs[base] = paths[0]
+                fig_paths += paths
     # the CVT figures are drawn by the CVT report whether or not the DC-motor figures are wanted
     fig_paths += [p.with_suffix(ext) for p in cvt_files if p.parent == fdir for ext in (".png", ".pdf")]
+    cache.write(out_dir / "figure_data.npz")
 
-    n_div = int(sum(r["diverged"] for r in dq.frame.to_dict("records")))
+    n_div = int(dq.frame["diverged"].sum()) if not dq.frame.empty else 0
     if n_div:
         warnings.append(f"{n_div} diverged run(s) (see data_quality)")
-    _write_markdown(out_dir, results_dir, everything, tables, claims_table, fig_paths, warnings, cvt_tables)
-    return ReportResult(out_dir, tables, claim_rows, fig_paths, warnings, list(experiments), cvt_tables)
+    for name, (ok, why) in matches.items():
+        if not ok and name in ("exp1", "exp2", "exp3", "exp4"):
+            warnings.append(f"{name}: not compared with the paper: {why}")
+    doc = _document(results_dir, out_dir, everything, dq, perf, wil, pcheck, user_tables, sweeps, sweep_figs,
+                    bench, claims_table, fig_paths, warnings, cvt_table_objs, matches, paper)
+    write_markdown(doc, out_dir / "REPORT.md")
+    write_html(doc, out_dir / "index.html")
+    return ReportResult(out_dir, tables, claim_rows, fig_paths, warnings, list(dc), cvt_tables, doc)
 
 
 def _provenance(experiments: dict[str, Experiment]) -> list[str]:
@@ -121,6 +298,8 @@ def _provenance(experiments: dict[str, Experiment]) -> list[str]:
     for name, exp in experiments.items():
         df = exp.runs
         bits = [f"{len(df)} run(s) from {exp.source}"]
+        if exp.config_source and exp.config_source != "resolved_config.yaml":
+            bits.append(f"settings from {exp.config_source}")
         for col in ("git_commit", "config_hash", "motorde_version"):
             if col in df:
                 vals = sorted(set(str(v) for v in df[col].dropna()))
@@ -136,43 +315,89 @@ def _provenance(experiments: dict[str, Experiment]) -> list[str]:
     return lines
 
 
-def _write_markdown(out_dir: Path, results_dir: Path, experiments, tables: list[Table], claims_table: Table,
-                    fig_paths: list[Path], warnings: list[str], cvt_tables: list[Path]) -> Path:
-    by = {t.name: t for t in tables}
+def _figs(paths: list[Path], prefix: tuple[str, ...]) -> list[Figure]:
+    return [Figure(p) for p in paths if p.suffix == ".png" and p.stem.startswith(prefix)]
+
+
+def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, user_tables, sweeps, sweep_figs, bench,
+              claims_table, fig_paths, warnings, cvt_table_objs, matches, paper) -> Document:
+    cvt_tables = cvt_table_objs
     has_dc = any(e.family == "dc_motor" for e in experiments.values())
-    papers = [name for present, name in ((has_dc, "DC-motor on-line controller tuning (IEEE Access 2017)"),
-                                          (bool(cvt_tables), "CVT concurrent design (IJNME 2007)")) if present]
-    md = ["# Reproduction report" + (f": {'; '.join(papers)}" if papers else ""), "",
-          f"Results: `{results_dir}`. Generated by `motorde stats`. Definitions: `docs/statistics.md`.", "",
-          "## Provenance", "", *_provenance(experiments), ""]
-    if warnings:
-        md += ["## Warnings", "", *[f"- {w}" for w in warnings], ""]
-    md += ["## Claims", "", to_markdown(claims_table, heading=False), ""]
-    if has_dc:  # the DC-motor sections only when there are DC-motor results
-        md += ["## Data quality", "", to_markdown(by["data_quality"], heading=False), "",
-               "## Tables 2-5: performance beside the paper", ""]
-        for t in tables:
-            if t.name.startswith(("table2", "table3", "table4", "table5")):
-                md += [to_markdown(t), ""]
-        md += ["## Tables 6-8: Wilcoxon signed-rank tests", ""]
-        for t in tables:
-            if t.name.endswith("_wilcoxon"):
-                md += [to_markdown(t), ""]
-    md += ["## The paper's p-values recomputed", "", to_markdown(by["pvalue_check"]), ""]
+    papers = [n for present, n in ((bool(paper), PAPER_DC), (bool(cvt_tables), PAPER_CVT)) if present]
+    title = "Reproduction report" + (f": {'; '.join(papers)}" if papers else "")
+
+    summary = [f"Results: `{results_dir}`. Generated by `motorde stats`. Definitions: `docs/statistics.md`."]
+    for r in claims_table.frame.to_dict("records"):
+        ours = _first_sentence(r["ours"])
+        summary.append(f"- **{r['claim']}** ({r['paper']}) {r['verdict']}: {r['statement'].rstrip('.')}."
+                       + (f" Ours: {ours}" if ours else ""))
+    if not len(claims_table.frame):
+        summary.append("- No claim of either paper is tested by these results (no experiment matches a shipped "
+                       "paper config).")
+    for line in (fidelity_headline(perf), quality_headline(dq) if has_dc else ""):
+        if line:
+            summary.append(line)
     if cvt_tables:
-        md += ["## CVT concurrent design (IJNME 2007): Tables I-IV", "",
-               "Definitions and readings: `docs/reproduction-cvt.md`.", ""]
+        summary.append(f"CVT readings and calibration: [docs/reproduction-cvt.md]({REASONS['CVT']}).")
+    own = [t.name[5:] for t in user_tables] + [t.name[6:] for t in sweeps]
+    if own:
+        summary.append(f"Your own experiments and sweeps: {', '.join(f'`{n}`' for n in own)} "
+                       "([below](#your-experiments-and-sweeps)).")
+    sections = [Section("Summary", summary)]
+    if warnings:
+        sections.append(Section("Warnings", [f"- {w}" for w in warnings]))
+
+    if own:
+        mine = Section("Your experiments and sweeps", ["Experiments whose settings are not a shipped paper config; "
+                                                        "no paper values are shown for them."])
+        for t in user_tables:
+            name = t.name[5:]
+            why = matches.get(name, (False, ""))[1]
+            mine.children.append(Section(name, [f"Not a paper configuration: {why}."] if why else [], [t]))
+        for t in sweeps:
+            base = t.name[6:]
+            sub = Section(f"Sweep {base}", ["Per sweep point, algorithm and variant; the plot shows the per-run "
+                                            "mean |e| against each swept value."], [t])
+            if base in sweep_figs:
+                sub.figures.append(Figure(sweep_figs[base]))
+            mine.children.append(sub)
+        sections.append(mine)
+
+    sections.append(Section("Claims", [], [claims_table]))
+
+    if has_dc:
+        sections.append(Section("Data quality", [], [dq]))
+    if paper:
+        dcsec = Section(f"{PAPER_DC}: Tables 2-8",
+                        [f"Why our values differ from the paper's: [docs/reproduction.md]({REASONS['DC']}), "
+                         f"[the fragile closed loop]({REASONS['DC-why']})."])
+        shown = {t.name.split("_", 1)[1] for t in perf}
+        notes = [f"- {n}: {why}" for n, (ok, why) in matches.items() if not ok and n in ("exp1", "exp2", "exp3", "exp4")]
+        missing = [n for n in ("exp1", "exp2", "exp3", "exp4") if n not in shown and n not in matches]
+        if missing:
+            notes.append(f"- not in these results: {', '.join(missing)}")
+        if notes:
+            dcsec.text += ["Experiments not compared with the paper:", *notes]
+        dcsec.children.append(Section("Tables 2-5: performance beside the paper", [], perf))
+        if wil:
+            dcsec.children.append(Section("Tables 6-8: Wilcoxon signed-rank tests", [], wil))
+        if pcheck is not None:
+            dcsec.children.append(Section("The paper's p-values recomputed", [], [pcheck]))
+        dcsec.children.append(Section("DC-motor figures", [], [], _figs(fig_paths, ("fig", "boxplots", "parameters"))))
+        sections.append(dcsec)
+    if cvt_tables:
         order = ["cvt_table_I", "cvt_table_II", "cvt_table_III", "cvt_table_IV"]  # the paper's order first
-        for stem in sorted(cvt_tables, key=lambda p: (order.index(p.name) if p.name in order else len(order), p.name)):
-            md += [f"### {stem.name}", "", stem.with_suffix(".md").read_text(encoding="utf-8").strip(), ""]
-    md += ["## Figures", ""]
-    for p in fig_paths:
-        if p.suffix == ".png":
-            rel = p.relative_to(out_dir)
-            md += [f"![{p.stem}]({rel.as_posix()})", "", f"`{rel.as_posix()}` (also `.pdf`)", ""]
+        cvt = Section(f"{PAPER_CVT}: Tables I-IV", [f"Definitions and readings: [docs/reproduction-cvt.md]({REASONS['CVT']})."])
+        cvt.tables = sorted(cvt_table_objs, key=lambda t: (order.index(t.name) if t.name in order else len(order),
+                                                           t.name))
+        cvt.children.append(Section("CVT figures", [], [], _figs(fig_paths, ("cvt",))))
+        sections.append(cvt)
+    if bench:
+        sections.append(Section("Optimiser benchmarks", ["ZDT1-3, TNK and SRN: hypervolume and IGD over seeds."], bench))
+    sections.append(Section("Provenance", _provenance(experiments)))
     if not fig_paths:
-        md += ["No figures were produced.", ""]
-    md += ["## Files", "", "Every table is in `tables/` as `.csv`, `.md` and `.tex`; claims also in `claims.csv`.", ""]
-    path = out_dir / "REPORT.md"
-    path.write_text("\n".join(md), encoding="utf-8")
-    return path
+        sections.append(Section("Figures", ["No figures were produced."]))
+    sections.append(Section("Files", ["Every table is in `tables/` as `.csv`, `.md` and `.tex`; the claims also in "
+                                      "`claims.csv`; `index.html` is this report as one page."]))
+    return Document(title, sections, out_dir)
+

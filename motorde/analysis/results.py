@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,120 @@ import yaml
 from motorde.core.errors import UserError
 
 REQUIRED_COLUMNS = ("experiment", "algorithm", "variant", "seed", "mean_abs_error")
+SHIPPED_CONFIGS = Path(__file__).resolve().parents[2] / "configs"  # the repository's configs/
+NOT_SETTINGS = ("experiment", "seeds", "jobs", "backend", "scheduler", "out", "description", "sweep", "sweep_point")
+
+
+@lru_cache(maxsize=None)
+def _shipped(folder: str) -> dict:
+    """{experiment: resolved config} of the top-level ``configs/*.yaml`` (calibration configs left out)."""
+    from motorde.experiments.config import load_yaml, resolve_config
+    from motorde.experiments.cvt_calibration import is_calibration_config
+
+    out = {}
+    for path in sorted(Path(folder).glob("*.yaml")):
+        try:
+            raw = load_yaml(path)
+            if isinstance(raw, dict) and not is_calibration_config(raw) and not raw.get("sweep"):
+                cfg = resolve_config(raw)
+                out.setdefault(cfg["experiment"], (path.name, cfg))
+        except UserError:
+            continue
+    return out
+
+
+def shipped_config(name: str) -> tuple[str, dict] | None:
+    """(file name, resolved config) of the shipped config of experiment ``name``, if any."""
+    return _shipped(str(SHIPPED_CONFIGS)).get(name)
+
+
+def _flat(d, prefix: str = "") -> dict:
+    out = {}
+    for k, v in (d or {}).items():
+        key = f"{prefix}.{k}" if prefix else str(k)
+        if isinstance(v, dict):
+            out.update(_flat(v, key))
+        else:
+            out[key] = v
+    return out
+
+
+def settings_diff(cfg: dict, reference: dict) -> list[str]:
+    """Dotted keys whose values differ between two resolved configs (execution keys ignored)."""
+    a = {k: v for k, v in _flat(cfg).items() if k.split(".")[0] not in NOT_SETTINGS}
+    b = {k: v for k, v in _flat(reference).items() if k.split(".")[0] not in NOT_SETTINGS}
+    return sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+
+
+def _infer_family(df: pd.DataFrame) -> str:
+    """The family a runs.csv came from, by its columns (when no resolved config was kept)."""
+    cols = set(df.columns)
+    if "mean_abs_error" in cols:
+        return "dc_motor"
+    if {"problem", "igd"} <= cols:
+        return "benchmarks"
+    if cols & {"phi1", "phi1_min"}:
+        return "cvt"
+    return "dc_motor"
+
+
+class ArrayCache:
+    """The per-run arrays the report drew, kept in ``report/figure_data.npz`` so the report can be
+    redrawn where the per-run npz files are not (they are git-ignored: a fresh clone).
+
+    Keys are ``<experiment>/<run_id>/<array>``; a run id holds its run_key's first 12 hex digits,
+    so a cached array is only used for the very run it came from. Only the arrays a figure read
+    are kept (``record``), and the file is written byte-for-byte reproducibly (fixed zip times).
+    """
+
+    def __init__(self, sources=()):
+        self.stored: dict[str, dict[str, np.ndarray]] = {}  # run prefix -> {array: value}, first source wins
+        for src in sources:
+            try:
+                with np.load(src) as z:
+                    for n in z.files:
+                        prefix, _, key = n.rpartition("/")
+                        self.stored.setdefault(prefix, {}).setdefault(key, z[n])
+            except (OSError, ValueError, EOFError):
+                continue
+        self.used: dict[str, np.ndarray] = {}
+
+    def get(self, prefix: str) -> dict | None:
+        """{array: value} cached for ``<experiment>/<run_id>`` or None."""
+        return dict(self.stored[prefix]) if prefix in self.stored else None
+
+    def record(self, prefix: str, key: str, value) -> None:
+        self.used[f"{prefix}/{key}"] = np.asarray(value)
+
+    def write(self, path: Path) -> Path | None:
+        import io
+        import zipfile
+
+        if not self.used:
+            return None
+        buf = io.BytesIO()
+        with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+            for name in sorted(self.used):
+                arr = io.BytesIO()
+                np.lib.format.write_array(arr, np.ascontiguousarray(self.used[name]), allow_pickle=False)
+                info = zipfile.ZipInfo(name + ".npy", date_time=(1980, 1, 1, 0, 0, 0))
+                info.compress_type = zipfile.ZIP_DEFLATED
+                zf.writestr(info, arr.getvalue())
+        Path(path).write_bytes(buf.getvalue())
+        return Path(path)
+
+
+class _Recording(dict):
+    """A run's arrays that note each one read into the cache."""
+
+    def __init__(self, data: dict, cache: ArrayCache, prefix: str):
+        super().__init__(data)
+        self._cache, self._prefix = cache, prefix
+
+    def __getitem__(self, key):
+        value = super().__getitem__(key)
+        self._cache.record(self._prefix, key, value)
+        return value
 
 
 @dataclass
@@ -26,6 +141,33 @@ class Experiment:
     runs: pd.DataFrame
     config: dict = field(default_factory=dict)
     source: str = "runs.csv"
+    config_source: str = ""      # resolved_config.yaml, or the shipped config whose config_hash matches
+    cache: "ArrayCache | None" = None  # the report's figure cache, set by build_report
+
+    @property
+    def is_sweep_point(self) -> bool:
+        return bool(self.config.get("sweep_point")) or "__" in self.name
+
+    def paper_match(self) -> tuple[bool, str]:
+        """Whether these runs used the shipped paper config of their experiment; else why not.
+
+        Compared on the resolved settings (execution keys such as seeds left out), or, when no
+        resolved config was kept, on the runs' config_hash."""
+        if self.is_sweep_point:
+            return False, "a sweep point"
+        shipped = shipped_config(self.name)
+        if shipped is None:
+            return False, f"no shipped config configs/{self.name}.yaml"
+        fname, ref = shipped
+        if self.config_source.startswith("configs/"):
+            return True, ""
+        if self.config:
+            diff = settings_diff(self.config, ref)
+            if diff:
+                more = f" and {len(diff) - 6} more" if len(diff) > 6 else ""
+                return False, f"settings differ from configs/{fname}: {', '.join(diff[:6])}{more}"
+            return True, ""
+        return False, "no resolved_config.yaml and the config_hash differs from the shipped config's"
 
     @property
     def family(self) -> str:
@@ -71,15 +213,27 @@ class Experiment:
         hits = sorted((self.dir / "runs").glob(stem + "*.npz"))
         return hits[0] if hits else None
 
+    def run_id(self, row) -> str:
+        slug = str(row["variant"]).replace("/", "-")
+        key = row.get("run_key") if hasattr(row, "get") else None
+        return f"{row['algorithm']}__{slug}__s{int(row['seed']):03d}__{str(key or '')[:12]}"
+
     def load_arrays(self, row) -> dict | None:
+        """The run's per-run arrays: its npz, else the report's figure cache (``cache``)."""
         p = self.npz_path(row)
-        if p is None:
-            return None
-        try:
-            with np.load(p) as z:
-                return {k: z[k] for k in z.files}
-        except (OSError, ValueError, EOFError):
-            return None
+        data = None
+        if p is not None:
+            try:
+                with np.load(p) as z:
+                    data = {k: z[k] for k in z.files}
+            except (OSError, ValueError, EOFError):
+                data = None
+        prefix = f"{self.name}/{self.run_id(row)}"
+        if data is None and self.cache is not None:
+            data = self.cache.get(prefix)
+        if data is None or self.cache is None:
+            return data
+        return _Recording(data, self.cache, prefix)
 
 
 def _read_runs(exp_dir: Path, warnings: list[str]) -> tuple[pd.DataFrame | None, str]:
@@ -135,13 +289,27 @@ def load_results(results_dir: Path, warnings: list[str] | None = None) -> dict[s
         if df is None:
             warnings.append(f"{exp_dir.name}: no runs found")
             continue
-        cfg = {}
+        cfg, cfg_source = {}, ""
         rc = exp_dir / "resolved_config.yaml"
         if rc.exists():
             try:
                 cfg = yaml.safe_load(rc.read_text()) or {}
+                cfg_source = "resolved_config.yaml"
             except (OSError, yaml.YAMLError):
                 warnings.append(f"{exp_dir.name}: resolved_config.yaml unreadable")
+        if not cfg:
+            # resolved_config.yaml is git-ignored: on a fresh clone the shipped config stands in,
+            # but only when it hashes to the config_hash the runs were made with
+            from motorde.experiments.config import config_hash
+
+            shipped = shipped_config(exp_dir.name)
+            hashes = set(df["config_hash"].dropna().astype(str)) if "config_hash" in df else set()
+            if shipped is not None and hashes == {config_hash(shipped[1])}:
+                # seeds is not in the hash: the runs present say how many there were
+                cfg = {k: v for k, v in shipped[1].items() if k != "seeds"}
+                cfg_source = f"configs/{shipped[0]} (same config_hash)"
+            else:
+                cfg = {"family": _infer_family(df)}
         # Other families (CVT, benchmarks) share only the common columns.
         required = REQUIRED_COLUMNS if str(cfg.get("family", "dc_motor")) == "dc_motor" else REQUIRED_COLUMNS[:4]
         missing = [c for c in required if c not in df.columns]
@@ -154,7 +322,7 @@ def load_results(results_dir: Path, warnings: list[str] | None = None) -> dict[s
             warnings.append(f"{exp_dir.name}: {int(dup.sum())} duplicate (algorithm, variant, seed) row(s); "
                             "the last of each is used")
             df = df[~dup]
-        out[exp_dir.name] = Experiment(exp_dir.name, exp_dir, df.reset_index(drop=True), cfg, source)
+        out[exp_dir.name] = Experiment(exp_dir.name, exp_dir, df.reset_index(drop=True), cfg, source, cfg_source)
     if not out:
         raise UserError(f"results dir {results_dir}: no <experiment>/runs.csv found")
     return out

@@ -68,7 +68,7 @@ def test_report_md_has_the_cvt_section_and_no_dc_motor_sections(res):
     md = (res.out_dir / "REPORT.md").read_text()
     assert md.startswith("# Reproduction report: CVT concurrent design (IJNME 2007)")
     assert "## CVT concurrent design (IJNME 2007): Tables I-IV" in md
-    assert md.index("### cvt_table_I\n") < md.index("### cvt_table_II\n") < md.index("### cvt_table_IV\n")
+    assert md.index("**Table I:") < md.index("**Table II:") < md.index("**Table IV")
     assert "![cvt_merged_front](figures/cvt_merged_front.png)" in md
     assert "## Tables 2-5" not in md and "No figures were produced." not in md
     # nothing of the DC-motor paper is missing: there is none of it

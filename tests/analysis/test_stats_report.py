@@ -18,8 +18,19 @@ from motorde.analysis.results import load_results
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ["rand/1/bin", "best/1/bin", "rand/1/exp", "best/1/exp", "current-to-best/1/bin",
             "current-to-rand/1/bin", "current-to-best/1", "current-to-rand/1", "rand/2/dir"]
+# the small real run holds exp1-exp3: Table 5 (exp4) and Table 8 (exp1 vs exp4) are left out
 TABLE_NAMES = (["data_quality", "pvalue_check", "claims"] + [f"{t}_{e}" for t, e in
-               zip(PERFORMANCE_TABLES, ("exp1", "exp2", "exp3", "exp4"))] + [f"{t}_wilcoxon" for t in WILCOXON_TABLES])
+               zip(PERFORMANCE_TABLES, ("exp1", "exp2", "exp3"))] + [f"{t}_wilcoxon" for t in WILCOXON_TABLES[:2]])
+
+
+@pytest.fixture(autouse=True)
+def _stand_for_the_paper(monkeypatch):
+    """The small and synthetic exp1-exp4 here stand for the paper's experiments: the report compares
+    them with the paper although their settings are not the shipped ones (that check has its own
+    tests, test_paper_match.py)."""
+    from motorde.analysis.results import Experiment
+
+    monkeypatch.setattr(Experiment, "paper_match", lambda self: (self.name in ("exp1", "exp2", "exp3", "exp4"), ""))
 
 
 # --- a synthetic runs.csv generator (no simulation) ---------------------------------------------
@@ -133,7 +144,7 @@ def test_a_failing_cvt_report_is_not_hidden(tmp_path, monkeypatch):
     r = synthetic_results(tmp_path / "r")
     write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
 
-    def boom(results_dir, out_dir, written=None, warnings=None):
+    def boom(results_dir, out_dir, **kw):
         raise RuntimeError("broken")
     monkeypatch.setattr(report, "write_cvt_report", boom)
     with pytest.raises(RuntimeError, match="broken"):
@@ -143,7 +154,7 @@ def test_a_failing_cvt_report_is_not_hidden(tmp_path, monkeypatch):
 def test_cvt_claims_are_appended_to_the_claims(tmp_path, monkeypatch):
     r = synthetic_results(tmp_path / "r")
     write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
-    monkeypatch.setattr(report, "write_cvt_report", lambda results_dir, out_dir, written=None, warnings=None: [
+    monkeypatch.setattr(report, "write_cvt_report", lambda results_dir, out_dir, **kw: [
         {"claim": "CVT1", "statement": "s", "verdict": "reproduced", "evidence": "e"}])
     res = report.build_report(r, figures=False, n_boot=200)
     assert "CVT1" in pd.read_csv(res.out_dir / "claims.csv")["claim"].tolist()
@@ -175,8 +186,18 @@ def real(tmp_path_factory):
         cfg.setdefault("metrics", {})["t_start"] = 0.1
         run_experiment(cfg, out=str(results), seeds=2, variants=["current-to-rand/1", "rand/2/dir"], jobs=1,
                        backend="sequential")
-    res = report.build_report(results, root / "report", n_boot=300)
+    with pytest.MonkeyPatch.context() as mp:
+        from motorde.analysis.results import Experiment
+
+        mp.setattr(Experiment, "paper_match", lambda self: (True, ""))  # as _stand_for_the_paper
+        res = report.build_report(results, root / "report", n_boot=300)
     return res, load_results(results)
+
+
+def test_tables_of_absent_experiments_are_not_written(real):
+    tables = real[0].out_dir / "tables"
+    assert not (tables / "table5_exp4.csv").exists() and not (tables / "table8_wilcoxon.csv").exists()
+    assert "exp4" in (real[0].out_dir / "REPORT.md").read_text().split("## Data quality")[-1]  # named as absent
 
 
 @pytest.mark.parametrize("name", TABLE_NAMES)

@@ -40,7 +40,7 @@ def test_show():
     assert rec["provenance"]["run_key"] == row["run_key"]
     # a prefix shared by exp1-exp3 is ambiguous; EXPERIMENT/prefix picks one
     amb = CliRunner().invoke(app, ["show", run_id[:-13], str(RESULTS)])
-    assert amb.exit_code == 2 and "3 runs match" in amb.stderr
+    assert amb.exit_code == 2 and "runs match" in amb.stderr and "exp1/" in amb.stderr
     assert _json("show", "exp2/" + run_id[:-13], str(RESULTS))["run_id"] == run_id
     missing = CliRunner().invoke(app, ["show", "nope", str(RESULTS)])
     assert missing.exit_code == 2 and "no such run" in missing.stderr
