@@ -1,0 +1,94 @@
+"""index.html in a real headless browser (Debian's chromium): the page loads, a screenshot is taken,
+and its tables, images and sorting work. Skips where no browser is installed; in CI (.ci/run
+installs chromium) a missing browser is a failure, so the test cannot silently stop running."""
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from motorde.analysis import report
+
+ROOT = Path(__file__).resolve().parents[2]
+BROWSERS = ("chromium", "chromium-browser", "google-chrome")
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync", "--no-first-run"]
+# Run in the page once it has loaded: count what rendered, sort a table by a click, and write the
+# findings into the DOM, which --dump-dom then prints.
+PROBE = """<script>
+window.addEventListener("load", function () {
+  var imgs = Array.prototype.slice.call(document.images);
+  var table = document.querySelector("#table-data_quality") || document.querySelector("table.sortable");
+  var col = 3, before = [], after = [];
+  Array.prototype.forEach.call(table.tBodies[0].rows, function (r) { before.push(r.cells[col].textContent); });
+  table.tHead.rows[0].cells[col].click();
+  table.tHead.rows[0].cells[col].click();
+  Array.prototype.forEach.call(table.tBodies[0].rows, function (r) { after.push(r.cells[col].textContent); });
+  var out = {tables: document.querySelectorAll("table.sortable").length,
+             images: imgs.length, decoded: imgs.filter(function (i) { return i.complete && i.naturalWidth > 0; }).length,
+             details: document.querySelectorAll("td details").length,
+             sorted: table.tHead.rows[0].cells[col].getAttribute("aria-sort"), before: before, after: after,
+             first_heading: document.querySelector("section h2").textContent};
+  var pre = document.createElement("pre"); pre.id = "probe"; pre.textContent = JSON.stringify(out);
+  document.body.appendChild(pre);
+});
+</script>"""
+
+
+def _browser() -> str:
+    for name in BROWSERS:
+        path = shutil.which(name)
+        if path:
+            return path
+    if os.environ.get("CI"):
+        pytest.fail("CI: no headless browser (chromium) installed; .ci/run installs Debian's chromium")
+    pytest.skip(f"no headless browser installed (looked for {', '.join(BROWSERS)}); "
+                "`apt-get install chromium` to run this test")
+
+
+def _run(browser: str, tmp: Path, *args: str) -> subprocess.CompletedProcess:
+    profile = tmp / f"profile-{len(list(tmp.glob('profile-*')))}"  # a fresh profile for every start
+    return subprocess.run([browser, *FLAGS, f"--user-data-dir={profile}", *args], capture_output=True, text=True,
+                          timeout=120)
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("html")
+    res = report.build_report(ROOT / "results", tmp / "report", n_boot=100)
+    return tmp, res
+
+
+def test_page_renders_tables_images_and_sorts(page):
+    browser = _browser()
+    tmp, res = page
+    html = (res.out_dir / "index.html").read_text(encoding="utf-8")
+    probe = res.out_dir / "probe.html"
+    probe.write_text(html.replace("</body>", PROBE + "</body>"), encoding="utf-8")
+    dom = _run(browser, tmp, "--virtual-time-budget=10000", "--dump-dom", probe.as_uri())
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    found = json.loads(re.search(r'<pre id="probe">(.*?)</pre>', dom.stdout, re.S).group(1).replace("&quot;", '"'))
+    n_tables = len(re.findall(r'<table class="sortable"', html))
+    n_images = len(re.findall(r'<img src="data:image/png;base64,', html))
+    assert found["tables"] == n_tables >= 10
+    assert found["images"] == n_images >= 1 and found["decoded"] == n_images  # every embedded PNG decodes
+    assert found["details"] >= 1                                               # claim evidence behind a click
+    assert found["first_heading"] == "Summary"
+    assert found["sorted"] == "descending" and found["after"] == sorted(found["before"], key=float, reverse=True)
+
+
+def test_screenshot(page):
+    browser = _browser()
+    tmp, res = page
+    shot = tmp / "index.png"
+    p = _run(browser, tmp, "--window-size=1280,2400", f"--screenshot={shot}", (res.out_dir / "index.html").as_uri())
+    assert p.returncode == 0 and shot.exists(), p.stderr[-2000:]
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(shot)
+    assert img.shape[:2] == (2400, 1280) and img[..., :3].std() > 0.05  # not a blank page
