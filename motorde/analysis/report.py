@@ -298,8 +298,6 @@ def _provenance(experiments: dict[str, Experiment]) -> list[str]:
     for name, exp in experiments.items():
         df = exp.runs
         bits = [f"{len(df)} run(s) from {exp.source}"]
-        if exp.config_source and exp.config_source != "resolved_config.yaml":
-            bits.append(f"settings from {exp.config_source}")
         for col in ("git_commit", "config_hash", "motorde_version"):
             if col in df:
                 vals = sorted(set(str(v) for v in df[col].dropna()))
@@ -363,7 +361,8 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, user_tab
             mine.children.append(sub)
         sections.append(mine)
 
-    sections.append(Section("Claims", [], [claims_table]))
+    if len(claims_table.frame):
+        sections.append(Section("Claims", [], [claims_table]))
 
     if has_dc:
         sections.append(Section("Data quality", [], [dq]))
