@@ -248,7 +248,7 @@ def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | Non
             fig, ax = plt.subplots(figsize=(6, 4.5))
             for seed, Jf, _ in fronts:
                 ax.plot(*Jf[np.argsort(Jf[:, 0])].T, ".", ms=4, label=f"seed {seed}")
-            ax.set_xlabel(r"$\Phi_1$"), ax.set_ylabel(r"$\Phi_2$"), ax.set_title("MDE fronts per run (cf. Fig. 4)")
+            ax.set_xlabel(r"$\Phi_1$ (s)"), ax.set_ylabel(r"$\Phi_2$ (V$^2$ s)"), ax.set_title("MDE fronts per run (cf. Fig. 4)")
             ax.legend(fontsize=6, ncol=2)
             save(fig, "cvt_fronts")
             plt.close(fig)
@@ -259,7 +259,7 @@ def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | Non
             ax.plot(*pubdf.loc[iv, ["phi1_paper", "phi2_paper"]].to_numpy().T, "x", label="Table IV, as printed")
             if len(ga_pts):
                 ax.plot(*ga_pts.T, "*", ms=12, label="goal attainment (ours)")
-            ax.set_xlabel(r"$\Phi_1$"), ax.set_ylabel(r"$\Phi_2$"), ax.set_title("Merged front (cf. Fig. 5)")
+            ax.set_xlabel(r"$\Phi_1$ (s)"), ax.set_ylabel(r"$\Phi_2$ (V$^2$ s)"), ax.set_title("Merged front (cf. Fig. 5)")
             ax.legend(fontsize=7)
             save(fig, "cvt_merged_front")
             plt.close(fig)

@@ -43,6 +43,19 @@ def merged_front(exp, algorithm: str, variant: str) -> np.ndarray:
     return J[np.argsort(J[:, 0])]
 
 
+def zoom_box(fronts: list[np.ndarray]) -> tuple[float, float]:
+    """Upper limits (J1, J2) of the zoom panel: the medians of all points, widened until every
+    front keeps at least one point inside (its point nearest the median box), so no variant's
+    zoom is empty. fronts: each (n_v, 2), n_v >= 1."""
+    allJ = np.concatenate(fronts)
+    x_hi, y_hi = np.quantile(allJ[:, 0], 0.5), np.quantile(allJ[:, 1], 0.5)
+    sx, sy = max(x_hi, 1e-300), max(y_hi, 1e-300)
+    for J in fronts:
+        k = int(np.argmin(np.maximum(J[:, 0] / sx, J[:, 1] / sy)))
+        x_hi, y_hi = max(x_hi, J[k, 0]), max(y_hi, J[k, 1])
+    return float(x_hi), float(y_hi)
+
+
 def make_pareto(exp) -> plt.Figure | None:
     """Fig 2: filtered Pareto front per variant of one experiment; (a) whole front, (b) zoom."""
     fronts = {v: merged_front(exp, a, v) for a, v in exp.configured() if a != "oracle"}
@@ -60,33 +73,77 @@ def make_pareto(exp) -> plt.Figure | None:
         ax.set_title(title)
         ax.grid(alpha=0.3)
         ax.ticklabel_format(axis="both", style="sci", scilimits=(-2, 3))  # J values are ~1e-5
-    x_hi = np.quantile(allJ[:, 0], 0.5)
-    y_hi = np.quantile(allJ[:, 1], 0.5)
-    if x_hi > allJ[:, 0].min() and y_hi > allJ[:, 1].min():
-        axes[1].set_xlim(allJ[:, 0].min() - 0.05 * (x_hi - allJ[:, 0].min()), x_hi)
-        axes[1].set_ylim(allJ[:, 1].min() - 0.05 * (y_hi - allJ[:, 1].min()), y_hi)
+    # (a): a log axis where one variant's front spans decades and would press the others flat
+    for axis, col in (("x", 0), ("y", 1)):
+        v = allJ[:, col]
+        if (v > 0).all() and v.max() > 100 * v.min():
+            (axes[0].set_xscale if axis == "x" else axes[0].set_yscale)("log")
+    x_hi, y_hi = zoom_box(list(fronts.values()))
+    x_lo, y_lo = allJ[:, 0].min(), allJ[:, 1].min()
+    if x_hi > x_lo and y_hi > y_lo:
+        axes[1].set_xlim(x_lo - 0.05 * (x_hi - x_lo), x_hi * 1.02)
+        axes[1].set_ylim(y_lo - 0.05 * (y_hi - y_lo), y_hi * 1.02)
     axes[0].legend(fontsize=7)
     fig.suptitle(f"Fig. 2 ({exp.name}): merged final fronts of all runs, non-dominated points kept")
     fig.tight_layout()
     return fig
 
 
-def best_runs(experiments: dict) -> list[tuple[str, object, object]]:
-    """(label, experiment, row) of the best run (lowest finite mean |e|) of each experiment.
+def paper_means(name: str) -> dict:
+    """{(algorithm, variant): the paper's mean |e|} of experiment ``name`` (Tables 2-5)."""
+    from motorde.analysis import published
 
-    Exp 4 contributes one best run per algorithm (NSGA-II and PSO), as in the paper's Fig. 3.
-    """
+    out = {}
+    for tname in published.PERFORMANCE_TABLES:
+        pub = published.performance_table(tname)
+        if pub["experiment"] != name:
+            continue
+        for r in pub["rows"]:
+            if isinstance(r.get("mean"), (int, float)):
+                out[(r.get("algorithm", pub.get("algorithm", "mde")), r["variant"])] = float(r["mean"])
+    return out
+
+
+def _best_row(df):
+    df = df[np.isfinite(df["mean_abs_error"])]
+    return None if df.empty else df.loc[df["mean_abs_error"].idxmin()]
+
+
+def best_runs(experiments: dict) -> list[tuple[str, object, object]]:
+    """(label, experiment, row) of the runs Figs 3-4 show, per experiment: the best run of the
+    paper's best variant (current-to-rand/1 in Exp 1) and the best run of our best variant; Exp 4
+    one best run per algorithm (NSGA-II and PSO), as in the paper's Fig. 3."""
     out = []
     for name, exp in experiments.items():
         df = exp.runs[(exp.runs["algorithm"] != "oracle") & np.isfinite(exp.runs["mean_abs_error"])]
         if df.empty or exp.family != "dc_motor":
             continue
-        groups = [df[df["algorithm"] == a] for a in df["algorithm"].unique()] if name == "exp4" else [df]
-        for g in groups:
-            row = g.loc[g["mean_abs_error"].idxmin()]
-            who = row["variant"] if row["algorithm"] == "mde" else row["algorithm"]
-            out.append((f"{name} {who} seed {int(row['seed'])}", exp, row))
+        if df["algorithm"].nunique() > 1 or (df["algorithm"] != "mde").all():
+            for a in df["algorithm"].unique():
+                row = _best_row(df[df["algorithm"] == a])
+                out.append((f"{name} {a} seed {int(row['seed'])}", exp, row))
+            continue
+        ours = _best_row(df)
+        paper = paper_means(name)
+        mde = {v: m for (a, v), m in paper.items() if a == "mde" and (df["variant"] == v).any()}
+        if mde:
+            pv = min(mde, key=mde.get)
+            prow = _best_row(df[df["variant"] == pv])
+            out.append((f"{name} {pv} (the paper's best) seed {int(prow['seed'])}", exp, prow))
+            if pv == ours["variant"]:
+                continue
+        out.append((f"{name} {ours['variant']} (our best) seed {int(ours['seed'])}", exp, ours))
     return out
+
+
+def most_violations(experiments: dict, algorithm: str = "nsga2") -> list[tuple[str, object, object]]:
+    """The ``algorithm`` run with the most steps outside the u bounds (Fig. 4, claim C6)."""
+    for name, exp in experiments.items():
+        df = exp.runs[exp.runs["algorithm"] == algorithm]
+        if "u_violations" in df and not df.empty and (df["u_violations"] > 0).any():
+            row = df.loc[df["u_violations"].idxmax()]
+            return [(f"{name} {algorithm}, most bound violations, seed {int(row['seed'])}", exp, row)]
+    return []
 
 
 def _with_arrays(selected):
@@ -99,31 +156,30 @@ def _with_arrays(selected):
 
 
 def make_velocity(selected) -> plt.Figure | None:
-    """Fig 3: x2(t) against w_r for each selected run, with a zoomed inset after t_start."""
+    """Fig 3: x2(t) against w_r for each selected run (left) and a zoom after t_start (right: a
+    panel of its own, so the zoom never hides the data it magnifies)."""
     sel = _with_arrays(selected)
     if not sel:
         return None
-    fig, axes = plt.subplots(len(sel), 1, figsize=(8, 2.6 * len(sel)), squeeze=False)
-    for ax, (label, exp, row, arr) in zip(axes[:, 0], sel):
+    fig, axes = plt.subplots(len(sel), 2, figsize=(11, 2.6 * len(sel)), squeeze=False,
+                             gridspec_kw={"width_ratios": [3, 2]})
+    for (ax, zoom), (label, exp, row, arr) in zip(axes, sel):
         t, x2, wr = arr["t"], arr["x"][:, 1], _w_ref(exp)
-        ax.plot(t, np.full_like(t, wr), ":", color="k", label=r"$w_r$")
+        for a in (ax, zoom):
+            a.plot(t, np.full_like(t, wr), ":", color="k", label=r"$w_r$")
+            a.set_xlabel("t (s)")
+            a.set_ylabel(r"$x_2$ (rad/s)")
         ax.plot(t, x2, "-", color="C0", label=r"$x_2$")
-        ax.set_xlabel("t (s)")
-        ax.set_ylabel(r"$x_2$ (rad/s)")
         ax.set_title(f"{label}: mean|e| = {row['mean_abs_error']:.4g} rad/s", fontsize=9)
         ax.legend(fontsize=7, loc="lower right")
-        ins = ax.inset_axes([0.42, 0.12, 0.35, 0.45])
         m = (t >= _t_start(exp)) & np.isfinite(x2)
         if m.any():
-            ins.plot(t[m], np.full(m.sum(), wr), ":", color="k")
-            ins.plot(t[m], x2[m], "-", color="C0")
+            zoom.plot(t[m], x2[m], "-", color="C0")
             dev = float(np.nanmax(np.abs(x2[m] - wr)))
-            ins.set_ylim(wr - 1.2 * dev - 1e-9, wr + 1.2 * dev + 1e-9)
-        ins.set_xlabel("t (s)", fontsize=6)
-        ins.set_ylabel(r"$x_2$", fontsize=6)
-        ins.tick_params(labelsize=6)
-        ins.set_title("zoom", fontsize=6)
-    fig.suptitle(r"Fig. 3: velocity $x_2(t)$ of the best run of each experiment")
+            zoom.set_ylim(wr - 1.2 * dev - 1e-9, wr + 1.2 * dev + 1e-9)
+            zoom.set_xlim(t[m][0], t[m][-1])
+        zoom.set_title(f"zoom, t >= {_t_start(exp):g} s", fontsize=8)
+    fig.suptitle(r"Fig. 3: velocity $x_2(t)$: the paper's best variant and our best, per experiment")
     fig.tight_layout()
     return fig
 
@@ -153,12 +209,14 @@ def make_control(selected) -> plt.Figure | None:
 
 
 def make_boxplots(experiments: dict) -> plt.Figure | None:
-    """Per-run mean |e| per variant, one panel per experiment (diverged runs left out, counted)."""
+    """Per-run mean |e| per variant, one panel per experiment on one shared log axis, the paper's
+    mean per variant marked (diverged runs left out, counted)."""
     panels = []
     for name, exp in experiments.items():
         if exp.family != "dc_motor":
             continue
-        data, labels, n_div = [], [], 0
+        data, labels, marks, n_div = [], [], [], 0
+        paper = paper_means(name)
         for a, v in exp.configured():
             e = exp.select(a, v)["mean_abs_error"].to_numpy(float)
             n_div += int((~np.isfinite(e)).sum())
@@ -166,21 +224,28 @@ def make_boxplots(experiments: dict) -> plt.Figure | None:
             if e.size:
                 data.append(e)
                 labels.append(v if a == "mde" else a)
+                marks.append(paper.get((a, v), np.nan))
         if data:
-            panels.append((name, data, labels, n_div))
+            panels.append((name, data, labels, marks, n_div))
     if not panels:
         return None
-    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 3.2 * len(panels)), squeeze=False)
-    for ax, (name, data, labels, n_div) in zip(axes[:, 0], panels):
+    positive = all((d > 0).all() for _, data, _, _, _ in panels for d in data)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 3.2 * len(panels)), squeeze=False, sharey=positive)
+    for ax, (name, data, labels, marks, n_div) in zip(axes[:, 0], panels):
         ax.boxplot(data, showmeans=True)
-        ax.set_xticks(range(1, len(labels) + 1), labels, rotation=25, ha="right", fontsize=7)
-        if all((d > 0).all() for d in data):
+        x = np.arange(1, len(labels) + 1)
+        m = np.asarray(marks, float)
+        if np.isfinite(m).any():
+            ax.plot(x[np.isfinite(m)], m[np.isfinite(m)], "x", color="r", ms=8, mew=2, label="paper's mean")
+            ax.legend(fontsize=7, loc="upper right")
+        ax.set_xticks(x, labels, rotation=25, ha="right", fontsize=7)
+        if positive:
             ax.set_yscale("log")
         ax.set_xlabel("variant")
         ax.set_ylabel("per-run mean |e| (rad/s)")
         ax.set_title(f"{name}" + (f" ({n_div} diverged/faulty run(s) not shown)" if n_div else ""), fontsize=9)
         ax.grid(alpha=0.3, axis="y")
-    fig.suptitle("Per-run mean velocity error")
+    fig.suptitle("Per-run mean velocity error (box: ours; triangle: our mean; x: the paper's mean)")
     fig.tight_layout()
     return fig
 
@@ -277,7 +342,8 @@ def all_figures(experiments: dict, out_dir: Path, warnings: list[str] | None = N
     for name, exp in experiments.items():
         if exp.family == "dc_motor" and (exp.runs["algorithm"] == "mde").any():
             jobs.append((f"fig2_pareto_{name}", lambda e=exp: make_pareto(e)))
-    jobs += [("fig3_velocity", lambda: make_velocity(selected)), ("fig4_control", lambda: make_control(selected)),
+    jobs += [("fig3_velocity", lambda: make_velocity(selected)),
+             ("fig4_control", lambda: make_control(selected + most_violations(experiments))),
              ("boxplots_mean_abs_error", lambda: make_boxplots(experiments)),
              ("parameters_best_run", lambda: make_parameters(exp1_first))]
     paths: list[Path] = []
