@@ -7,7 +7,7 @@ Per run (arrays of ``runs/<run_id>.npz``; shapes: T time steps, W windows, N sto
   parameters  p_bar(t) (``p_applied``, (T, 6)) against the true p(t) (``p_true``, DC Table 1)
   windows     J1, J2 of the chosen solution and the front size, per window (``window_*``, (W,))
   front       the memory's Pareto front (J1, J2) at one time t: ``window_front_J`` (N, 2), split
-              by ``window_front_count`` (W,) into the fronts of the successive windows
+              by ``window_n_front`` (W,) into the fronts of the successive windows
 Across runs:
   error band  median |e(t)| over the seeds, with the 10-90 % band, one line per variant
 """
@@ -24,7 +24,7 @@ import numpy as np  # noqa: E402
 from motorde.analysis.figures import PARAM_LABELS, _t_start, _w_ref, save  # noqa: E402
 from motorde.core.errors import UserError  # noqa: E402
 
-FRONT_KEYS = ("window_front_J", "window_front_count")
+FRONT_KEYS = ("window_front_J", "window_n_front")
 
 
 def error(arr: dict, w_ref: float) -> np.ndarray:
@@ -33,7 +33,8 @@ def error(arr: dict, w_ref: float) -> np.ndarray:
 
 
 def front_at(arr: dict, t: float) -> tuple[float, np.ndarray]:
-    """(window start time, (n, 2) front J1, J2) of the last window that starts at or before ``t``."""
+    """(window time, (n, 2) front J1, J2) of the last window whose time (``window_t``: the step the
+    window ends at, when its solution is chosen) is at or before ``t``."""
     if not all(k in arr for k in FRONT_KEYS):
         raise UserError("--t: this run's npz holds no per-window fronts (runs made before they were stored; "
                         "re-run it with `motorde run ... --force`)")
@@ -41,7 +42,7 @@ def front_at(arr: dict, t: float) -> tuple[float, np.ndarray]:
     if t < wt[0] or t > wt[-1] + (wt[-1] - wt[-2] if wt.size > 1 else 0.0):
         raise UserError(f"--t: {t:g} is not valid; allowed: a time in [{wt[0]:g}, {wt[-1]:g}] s")
     k = int(np.searchsorted(wt, t, side="right") - 1)
-    counts = np.asarray(arr["window_front_count"], int)
+    counts = np.nan_to_num(np.asarray(arr["window_n_front"], float)).astype(int)  # NaN: not solved
     start = int(counts[:k].sum())
     J = np.asarray(arr["window_front_J"], float)[start:start + counts[k]]
     return float(wt[k]), J[np.argsort(J[:, 0])] if J.size else J.reshape(0, 2)
@@ -110,7 +111,7 @@ def make_windows(arr: dict, title: str) -> plt.Figure:
             ax.plot(wt, y, "-", lw=0.8)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("window start t (s)")
+    axes[-1].set_xlabel("t (s) at which the window's solution is chosen")
     fig.suptitle(title)
     fig.tight_layout()
     return fig
@@ -122,7 +123,7 @@ def make_front(arr: dict, t: float, title: str) -> plt.Figure:
     if len(J):
         ax.plot(J[:, 0], J[:, 1], "o-", ms=4, lw=0.8)
     ax.set(xlabel=r"$J_1$ (modelling error)", ylabel=r"$J_2$ (sensitivity)",
-           title=f"{title}\nmemory front of the window starting at t = {t0:g} s ({len(J)} points)")
+           title=f"{title}\nfront of the window chosen at t = {t0:g} s ({len(J)} points)")
     ax.ticklabel_format(axis="both", style="sci", scilimits=(-2, 3))
     ax.grid(alpha=0.3)
     fig.tight_layout()

@@ -231,6 +231,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
     memory = None
     front_X = np.empty((0, 6))
     front_J = np.empty((0, 2))
+    fronts: list[np.ndarray] = []  # each window's front J (n_front, 2), for `motorde plot --t`
     n_eval = 0
     diverged = False
     filter_started = fl["init"] == FILTER_INITS.zero
@@ -277,6 +278,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
             win["n_feasible"][i] = out.n_feasible
             win["chosen_feasible"][i] = out.chosen_feasible
             front_X, front_J = out.front.X, out.front.J
+            fronts.append(front_J)
             p_raw[k + 1] = out.chosen
             p_applied[k + 1] = out.chosen if p_prev is None else eq28_filter(out.chosen, p_prev, fl["alpha"])
             filter_started = True
@@ -289,7 +291,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
             break
 
     return summarise_run(cfg, algorithm, t, x, y, u, p_applied, p_raw, p_true, win, front_X, front_J,
-                         n_eval, diverged, t0)
+                         n_eval, diverged, t0, window_fronts=np.concatenate(fronts) if fronts else None)
 
 
 # --- family interface used by the runner ------------------------------------------------------

@@ -139,10 +139,10 @@ def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
     t = np.arange(n + 1) * dt
     p_true = np.ascontiguousarray(true_parameters(t, pl["drift"], pl["load"], tuple(pl["load_window"])))
     wq = quadrature_weights(nw, dt, wn["quadrature"])
-    x, y, u, p_applied, p_raw, win_arr, front_X, front_J, n_eval, diverged = K.run_closed_loop(
+    x, y, u, p_applied, p_raw, win_arr, front_X, front_J, n_eval, diverged, fronts = K.run_closed_loop(
         rng, iopt, fopt, np.asarray(pl["x0"], float), z, noise_std, p_true, p_min, p_max, wq, scale)
     win = {name: win_arr[i].copy() for i, name in
            enumerate(("J1", "J2", "n_front", "n_feasible", "chosen_feasible"))}
 
     return summarise_run(cfg, algorithm, t, x, y, u, p_applied, p_raw, p_true, win, front_X, front_J,
-                         n_eval, diverged, t0)
+                         n_eval, diverged, t0, window_fronts=fronts)

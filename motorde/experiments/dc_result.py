@@ -29,11 +29,13 @@ def mean_of_finite(values: np.ndarray) -> float:
 def summarise_run(cfg: dict, algorithm: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, u: np.ndarray,
                   p_applied: np.ndarray, p_raw: np.ndarray, p_true: np.ndarray, win: dict[str, np.ndarray],
                   front_X: np.ndarray, front_J: np.ndarray, n_eval: int, diverged: bool,
-                  t0: float) -> ClosedLoopResult:
+                  t0: float, window_fronts: np.ndarray | None = None) -> ClosedLoopResult:
     """The runs.csv row and the per-run arrays of one closed loop (shared by both engines).
 
     t: (n+1,); x, y: (n+1, 3) true and measured states; u: (n+1,); p_applied, p_raw, p_true:
-    (n+1, 6); win: per-window diagnostics, each (n - dw/dt,); front_X (k, 6), front_J (k, 2).
+    (n+1, 6); win: per-window diagnostics, each (n - dw/dt,); front_X (k, 6), front_J (k, 2);
+    window_fronts (sum of win["n_front"], 2): every window's front J1, J2 back to back, kept as
+    float32 (plotting precision, half the bytes) in ``window_front_J``.
     """
     ct = cfg["controller"]
     dt = cfg["plant"]["dt"]
@@ -64,5 +66,6 @@ def summarise_run(cfg: dict, algorithm: str, t: np.ndarray, x: np.ndarray, y: np
     }
     arrays = {"t": t, "x": x, "y": y, "u": u, "p_applied": p_applied, "p_raw": p_raw, "p_true": p_true,
               "window_t": t[nw + 1: n + 1] if n_win else np.empty(0),
-              "front_X": front_X, "front_J": front_J, **{f"window_{k}": v for k, v in win.items()}}
+              "front_X": front_X, "front_J": front_J, **{f"window_{k}": v for k, v in win.items()},
+              "window_front_J": (np.empty((0, 2)) if window_fronts is None else window_fronts).astype(np.float32)}
     return ClosedLoopResult(row, arrays)

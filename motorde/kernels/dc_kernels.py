@@ -950,7 +950,8 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     magnitude divisors.
 
     Returns x, y (n+1, 3), u (n+1,), p_applied, p_raw (n+1, 6), win (5, n - nw) rows J1, J2,
-    n_front, n_feasible, chosen_feasible, front_X (m, 6), front_J (m, 2), n_eval, diverged.
+    n_front, n_feasible, chosen_feasible, front_X (m, 6), front_J (m, 2), n_eval, diverged, and
+    fronts (sum of n_front, 2): every window's front (J1, J2), one after the other.
     """
     NP = iopt[I_NP]
     nw = iopt[I_NW]
@@ -1008,6 +1009,9 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     have_memory = np.bool_(False)   # the reference's ``memory is not None``
     front_X = np.empty((0, D))
     front_J = np.empty((0, 2))
+    # every window's front, back to back (a front is at most the 4 NP archive slots)
+    fronts = np.empty((n_win * 4 * NP, 2))
+    nf = 0
     n_eval = 0
     diverged = False
     p_prev = np.zeros(6)
@@ -1046,6 +1050,9 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
         win[0, iw] = cj0
         win[1, iw] = cj1
         win[2, iw] = front_X.shape[0]
+        m = front_J.shape[0]
+        fronts[nf:nf + m] = front_J
+        nf += m
         win[3, iw] = n_feas
         win[4, iw] = 1.0 if c_feas else 0.0
         p_raw[k + 1] = chosen
@@ -1064,4 +1071,4 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
         if not np.isfinite(u[k + 1]):
             diverged = True
             break
-    return x, y, u, p_applied, p_raw, win, front_X, front_J, n_eval, diverged
+    return x, y, u, p_applied, p_raw, win, front_X, front_J, n_eval, diverged, fronts[:nf].copy()

@@ -6,14 +6,14 @@ from motorde_cli.main import app
 
 CFG = {"experiment": "tiny", "seeds": 2, "plant": {"t_final": 0.3}, "optimiser": {"G_max": 2, "NP": 8, "engine": "numpy"},
        "algorithms": [{"name": "mde", "variants": [{"name": "rand/1/bin", "F": 0.5}]}]}
-PER_RUN = ("velocity", "control", "error", "parameters", "windows")
+PER_RUN = ("velocity", "control", "error", "parameters", "windows", "front_t0.2")
 
 
 def test_per_run_figures_and_error_band(tmp_path):
     run_experiment(CFG, out=str(tmp_path / "r"))
     out = tmp_path / "plots"
     res = CliRunner().invoke(app, ["plot", str(tmp_path / "r"), "--experiment", "tiny", "--variant", "rand/1/bin",
-                                   "--seed", "1", "--out", str(out)])
+                                   "--seed", "1", "--t", "0.2", "--out", str(out)])
     assert res.exit_code == 0, res.output
     for name in PER_RUN:
         (png,) = out.glob(f"mde__rand-1-bin__s001__*_{name}.png")

@@ -30,15 +30,7 @@ ALLOWED = {("motorde", "motorde.experiments.runner")}
 # summarise_run moves to a module both engines import). They are the only violations left on
 # this branch. The lead empties this set after merging arch-engine; the test fails while an
 # edge listed here no longer exists, so the list cannot outlive the fault it excuses.
-PENDING = {
-    ("motorde.kernels.fast_loop", "motorde.controllers.inverse_dynamics"),
-    ("motorde.kernels.fast_loop", "motorde.core.seeding"),
-    ("motorde.kernels.fast_loop", "motorde.optimisers.de_variants"),
-    ("motorde.kernels.fast_loop", "motorde.optimisers.selection"),
-    ("motorde.kernels.fast_loop", "motorde.plants.dc_motor"),
-    ("motorde.kernels.fast_loop", "motorde.problems.dc_window"),
-    ("motorde.kernels.fast_loop", "motorde.experiments.dc_motor"),
-}
+PENDING: set = set()  # emptied once arch-engine was merged (its edges are gone)
 
 
 def modules() -> dict[str, Path]:
