@@ -18,7 +18,9 @@ from markupsafe import Markup, escape
 from motorde.analysis.report_doc import Document, Section
 from motorde.analysis.tables import Table, fmt
 
-FOLD_COLUMNS = {"evidence", "explanation", "statement", "reasons"}  # long text: folded behind a click
+FOLD_COLUMNS = {"ours", "explanation", "statement", "reasons"}  # long text: folded behind a click
+# an evidence cell naming a report file links to that table or figure on the page
+_TARGET = re.compile(r"^(tables|figures)/([\w.\-]+)\.(csv|png)$")
 FOLD_AT = 90  # characters; shorter cells are shown as they are
 
 _INLINE = [
@@ -48,14 +50,26 @@ def _sort_value(v) -> str:
     return ""
 
 
-def table_view(t: Table) -> dict:
+def _anchors(sections) -> set[str]:
+    out = set()
+    for sec in sections:
+        out |= {f"table-{t.name}" for t in sec.tables}
+        out |= {f"figure-{f.path.stem}" for f in sec.figures if Path(f.path).exists()}
+        out |= _anchors(sec.children)
+    return out
+
+
+def table_view(t: Table, anchors: set[str] = frozenset()) -> dict:
     cols = [str(c) for c in t.frame.columns]
     rows = []
     for rec in t.frame.astype(object).itertuples(index=False, name=None):
         cells = []
         for c, v in zip(cols, rec):
             text = fmt(v)
-            cells.append({"text": text, "v": _sort_value(v),
+            m = _TARGET.match(text) if c.lower() == "evidence" else None
+            target = (f"table-{m.group(2)}" if m.group(1) == "tables" else f"figure-{m.group(2)}") if m else ""
+            href = f"#{target}" if target in anchors else ""
+            cells.append({"text": text, "v": _sort_value(v), "href": href,
                           "fold": c.lower() in FOLD_COLUMNS and len(text) > FOLD_AT})
         rows.append(cells)
     return {"name": t.name, "title": t.title, "columns": cols, "rows": rows, "notes": [inline(n) for n in t.notes]}
@@ -65,22 +79,23 @@ def _png(path: Path) -> str:
     return "data:image/png;base64," + base64.b64encode(Path(path).read_bytes()).decode("ascii")
 
 
-def section_view(sec: Section, depth: int) -> dict:
+def section_view(sec: Section, depth: int, anchors: set[str] = frozenset()) -> dict:
     items = []
     for para in sec.text:
         items.append({"li": para.startswith("- "), "html": inline(para[2:] if para.startswith("- ") else para)})
     return {"title": sec.title, "anchor": sec.anchor, "depth": min(depth, 6), "text": items,
-            "tables": [table_view(t) for t in sec.tables],
+            "tables": [table_view(t, anchors) for t in sec.tables],
             "figures": [{"src": _png(f.path), "name": f.path.stem, "caption": f.caption} for f in sec.figures
                         if Path(f.path).exists()],
-            "children": [section_view(c, depth + 1) for c in sec.children]}
+            "children": [section_view(c, depth + 1, anchors) for c in sec.children]}
 
 
 def render(doc: Document) -> str:
     env = Environment(loader=PackageLoader("motorde.analysis", "templates"), autoescape=select_autoescape(["j2", "html"]),
                       trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
     tpl = env.get_template("report.html.j2")
-    return tpl.render(title=doc.title, sections=[section_view(s, 2) for s in doc.sections])
+    anchors = _anchors(doc.sections)
+    return tpl.render(title=doc.title, sections=[section_view(s, 2, anchors) for s in doc.sections])
 
 
 def write_html(doc: Document, path: Path) -> Path:

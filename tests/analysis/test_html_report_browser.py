@@ -32,6 +32,8 @@ window.addEventListener("load", function () {
   var out = {tables: document.querySelectorAll("table.sortable").length,
              images: imgs.length, decoded: imgs.filter(function (i) { return i.complete && i.naturalWidth > 0; }).length,
              details: document.querySelectorAll("td details").length,
+             evidence: Array.prototype.map.call(document.querySelectorAll("#table-claims td a"), function (a) {
+               return !!document.getElementById(a.getAttribute("href").slice(1)); }),
              sorted: table.tHead.rows[0].cells[col].getAttribute("aria-sort"), before: before, after: after,
              first_heading: document.querySelector("section h2").textContent};
   var pre = document.createElement("pre"); pre.id = "probe"; pre.textContent = JSON.stringify(out);
@@ -77,7 +79,8 @@ def test_page_renders_tables_images_and_sorts(page):
     n_images = len(re.findall(r'<img src="data:image/png;base64,', html))
     assert found["tables"] == n_tables >= 10
     assert found["images"] == n_images >= 1 and found["decoded"] == n_images  # every embedded PNG decodes
-    assert found["details"] >= 1                                               # claim evidence behind a click
+    assert found["details"] >= 1                                               # long cells behind a click
+    assert len(found["evidence"]) >= 6 and all(found["evidence"])              # C1-C6 evidence: links that resolve
     assert found["first_heading"] == "Summary"
     assert found["sorted"] == "descending" and found["after"] == sorted(found["before"], key=float, reverse=True)
 
