@@ -76,6 +76,10 @@ def run(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", metavar="ADDRESS",
                                             help="Dask scheduler address (backend dask)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    reading: Optional[List[str]] = typer.Option(None, "--reading", metavar="NAME", help="Reading overlay: a name under "
+                                                "configs/readings/ or a path (repeatable, applied in order)."),
+    set_: Optional[List[str]] = typer.Option(None, "--set", metavar="KEY=VALUE", help="Override a key: dotted.key=value, value "
+                                             "parsed as YAML (repeatable; applied after --reading)."),
 ) -> None:
     """Run every (sweep point, algorithm, variant, seed) of CONFIG, skipping finished runs.
 
@@ -87,7 +91,7 @@ def run(
     out = str(out) if out is not None else None
     try:
         points = plan(config, variants=variant or None, out=out, seeds=seeds, jobs=jobs, backend=backend,
-                      scheduler=scheduler)
+                      scheduler=scheduler, readings=reading or None, sets=set_ or None)
     except UserError as exc:
         fail(str(exc))
     label = points[0][0].name if len(points) == 1 else f"{points[0][0].name.split('__')[0]} ({len(points)} points)"
@@ -102,7 +106,8 @@ def run(
         previous = signal.signal(signal.SIGTERM, _terminate)  # SIGTERM (e.g. a cluster's scheduler) ends like Ctrl-C
         try:
             report = run_experiment(config, out=out, seeds=seeds, variants=variant or None, jobs=jobs, force=force,
-                                    backend=backend, scheduler=scheduler, progress=progress)
+                                    backend=backend, scheduler=scheduler, progress=progress,
+                                    readings=reading or None, sets=set_ or None)
         except UserError as exc:
             fail(str(exc))
         except BatchInterrupted as exc:
@@ -127,6 +132,10 @@ def run(
 
 @app.command()
 def validate(configs: List[Path] = typer.Argument(..., metavar="CONFIG", help="Config files to check."),
+             reading: Optional[List[str]] = typer.Option(None, "--reading", metavar="NAME",
+                                                         help="Reading overlay applied to each config."),
+             set_: Optional[List[str]] = typer.Option(None, "--set", metavar="KEY=VALUE",
+                                                      help="dotted.key=value applied to each config."),
              format: str = typer.Option("text", "--format", metavar="FORMAT",
                                         help="text (ok lines on stdout, errors on stderr) or json (one "
                                              "record per config on stdout).")) -> None:
@@ -135,22 +144,22 @@ def validate(configs: List[Path] = typer.Argument(..., metavar="CONFIG", help="C
 
     from motorde.experiments.runner import plan
 
-    from motorde.experiments.config import load_yaml
     from motorde.experiments.cvt_calibration import is_calibration_config, resolve_calibration_config
+    from motorde.experiments.overrides import load_with_base
 
     _format(format, ("text", "json"))
     out = Console(soft_wrap=True)  # ok lines are the command's output: stdout, so scripts can read them
     failed, records = False, []
     for path in configs:
         try:
-            raw = load_yaml(path)
+            raw = load_with_base(path)
             if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
                 resolve_calibration_config(raw)
                 records.append({"config": str(path), "ok": True, "family": "cvt calibration"})
                 if format == "text":
                     out.print(f"{path}: ok (cvt calibration)", highlight=False, markup=False)
                 continue
-            points = plan(path)
+            points = plan(path, readings=reading or None, sets=set_ or None)
         except UserError as exc:
             records.append({"config": str(path), "ok": False, "error": str(exc)})
             if format == "text":

@@ -36,6 +36,7 @@ from motorde.analysis import statistics
 from motorde.analysis.cvt_report import write_cvt_report
 from motorde.analysis.dc_tables import (comparisons, data_quality, performance_tables, pvalue_check_table,
                                         sweep_tables, wilcoxon_tables)
+from motorde.analysis.fidelity import fidelity_table, score
 from motorde.analysis.report_doc import Document, Figure, Section, write_markdown
 from motorde.analysis.results import ArrayCache, Experiment, load_results
 from motorde.analysis.tables import Table, write_table
@@ -141,16 +142,18 @@ def _first_sentence(text: str, short: int = 120) -> str:
 
 # --- headlines ------------------------------------------------------------------------------------
 
-def fidelity_headline(perf: list[Table]) -> str:
-    ratios = np.concatenate([t.frame["mean ratio"].to_numpy(float) for t in perf if "mean ratio" in t.frame]
-                            or [np.empty(0)])
-    ratios = ratios[np.isfinite(ratios)]
-    if not ratios.size:
+def fidelity_headline(summaries: dict, dc_claims: list[dict]) -> str:
+    """The fidelity score (analysis.fidelity) in one line."""
+    sc = score(summaries, dc_claims)
+    lr, n = sc["log_ratio"]
+    if not n:
         return ""
-    within = int(((ratios >= 0.5) & (ratios <= 2.0)).sum())
-    return (f"**Fidelity** (Tables 2-5): our mean |e| is within a factor of 2 of the paper's for {within} of "
-            f"{ratios.size} rows; median ratio ours/paper {np.median(ratios):.2f}. Why they differ: "
-            f"[docs/reproduction.md]({REASONS['DC']}).")
+    rho = ", ".join(f"Table {t[5:]} {r:+.2f}" for t, (r, m) in sc["spearman"].items() if m >= 2)
+    return (f"**Fidelity** (Tables 2-5, [score](#fidelity-score)): median |log(ours/paper)| of mean |e| {lr:.2f} "
+            f"(a typical factor of {np.exp(lr):.2f} either way, {n} rows)"
+            + (f"; Spearman rho of the variant order: {rho}" if rho else "")
+            + f"; claims C1-C6: {sc['claims_reproduced']} reproduced, {sc['claims_partly']} partly, "
+              f"{sc['claims_tested']} tested. Why they differ: [docs/reproduction.md]({REASONS['DC']}).")
 
 
 def quality_headline(dq: Table) -> str:
@@ -260,7 +263,8 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
     user_tables = [user_table(e) for e in user.values()]
     sweeps = sweep_tables(dc)
     bench = benchmark_tables(others)
-    tables = [dq, *perf, *wil, *([pcheck] if pcheck else []), *user_tables, *sweeps, *bench, claims_table]
+    fid = [fidelity_table(summaries, dc_claims)] if paper else []
+    tables = [dq, *perf, *wil, *([pcheck] if pcheck else []), *fid, *user_tables, *sweeps, *bench, claims_table]
     for t in tables:
         write_table(t, tdir)
     claims_table.frame.to_csv(out_dir / "claims.csv", index=False)
@@ -287,7 +291,8 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
         if not ok and name in ("exp1", "exp2", "exp3", "exp4"):
             warnings.append(f"{name}: not compared with the paper: {why}")
     doc = _document(results_dir, out_dir, everything, dq, perf, wil, pcheck, user_tables, sweeps, sweep_figs,
-                    bench, claims_table, fig_paths, warnings, cvt_table_objs, matches, paper)
+                    bench, claims_table, fig_paths, warnings, cvt_table_objs, matches, paper, summaries, dc_claims,
+                    fid)
     write_markdown(doc, out_dir / "REPORT.md")
     write_html(doc, out_dir / "index.html")
     return ReportResult(out_dir, tables, claim_rows, fig_paths, warnings, list(dc), cvt_tables, doc)
@@ -318,7 +323,8 @@ def _figs(paths: list[Path], prefix: tuple[str, ...]) -> list[Figure]:
 
 
 def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, user_tables, sweeps, sweep_figs, bench,
-              claims_table, fig_paths, warnings, cvt_table_objs, matches, paper) -> Document:
+              claims_table, fig_paths, warnings, cvt_table_objs, matches, paper, summaries, dc_claims,
+              fid) -> Document:
     cvt_tables = cvt_table_objs
     has_dc = any(e.family == "dc_motor" for e in experiments.values())
     papers = [n for present, n in ((bool(paper), PAPER_DC), (bool(cvt_tables), PAPER_CVT)) if present]
@@ -334,7 +340,7 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, user_tab
     if not len(claims_table.frame):
         summary.append("- No claim of either paper is tested by these results (no experiment matches a shipped "
                        "paper config).")
-    for line in (fidelity_headline(perf), quality_headline(dq) if has_dc else ""):
+    for line in (fidelity_headline(summaries, dc_claims) if paper else "", quality_headline(dq) if has_dc else ""):
         if line:
             summary.append(line)
     if cvt_tables:
@@ -379,6 +385,8 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, user_tab
             notes.append(f"- not in these results: {', '.join(missing)}")
         if notes:
             dcsec.text += ["Experiments not compared with the paper:", *notes]
+        if fid:
+            dcsec.children.append(Section("Fidelity score", [], fid))
         dcsec.children.append(Section("Tables 2-5: performance beside the paper", [], perf))
         if wil:
             dcsec.children.append(Section("Tables 6-8: Wilcoxon signed-rank tests", [], wil))
