@@ -57,10 +57,11 @@ def _flat(d, prefix: str = "") -> dict:
 
 
 def settings_diff(cfg: dict, reference: dict) -> list[str]:
-    """Dotted keys whose values differ between two resolved configs (execution keys ignored)."""
+    """Dotted keys of ``cfg`` whose values differ from ``reference`` (execution keys ignored). A key
+    ``cfg`` lacks is not a difference: its runs predate that option, which ran at its default."""
     a = {k: v for k, v in _flat(cfg).items() if k.split(".")[0] not in NOT_SETTINGS}
     b = {k: v for k, v in _flat(reference).items() if k.split(".")[0] not in NOT_SETTINGS}
-    return sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+    return sorted(k for k in a if a[k] != b.get(k))
 
 
 def _infer_family(df: pd.DataFrame) -> str:
@@ -161,7 +162,7 @@ class Experiment:
         fname, ref = shipped
         if self.config_source.startswith("configs/"):
             return True, ""
-        if self.config:
+        if self.config_source == "resolved_config.yaml":
             diff = settings_diff(self.config, ref)
             if diff:
                 more = f" and {len(diff) - 6} more" if len(diff) > 6 else ""

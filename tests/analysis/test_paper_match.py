@@ -49,5 +49,5 @@ def test_a_foreign_config_hash_does_not_stand_in(tmp_path):
 
 def test_settings_diff_ignores_execution_keys():
     a = {"seeds": 3, "jobs": 2, "out": "x", "optimiser": {"NP": 25, "CR": 0.8}}
-    b = {"seeds": 30, "optimiser": {"NP": 25, "CR": 0.9}}
-    assert settings_diff(a, b) == ["optimiser.CR"]
+    b = {"seeds": 30, "optimiser": {"NP": 25, "CR": 0.9, "added_later": 1}}
+    assert settings_diff(a, b) == ["optimiser.CR"]  # an option the runs predate is no difference
