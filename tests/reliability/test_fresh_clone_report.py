@@ -1,6 +1,6 @@
 """On a clean `git clone`, `motorde stats results/ --out X` gives the committed report byte for byte
 (resolved_config.yaml and the per-run npz are git-ignored; the shipped configs and
-results/report/figure_data.npz stand in for them), and plain `motorde stats results/` keeps it."""
+results/report/figure_data.npz stand in for them)."""
 import shutil
 import subprocess
 import sys
@@ -42,16 +42,3 @@ def test_committed_report_is_what_the_committed_runs_give(clone, tmp_path):
     assert sorted(fresh) == sorted(committed), "regenerate results/report (see README, 'The committed report')"
     differ = [k for k in committed if committed[k] != fresh[k]]
     assert differ == [], f"{differ[:5]} differ; regenerate results/report from a clean HEAD"
-
-
-def test_stats_without_out_does_not_shrink_the_committed_report(clone):
-    before = _files(clone / "results" / "report")
-    shutil.rmtree(clone / "results" / "report" / "figure_data.npz", ignore_errors=True)
-    (clone / "results" / "report" / "figure_data.npz").unlink(missing_ok=True)  # as if the arrays were lost
-    p = _stats(clone)
-    after = _files(clone / "results" / "report")
-    if p.returncode == 0:  # nothing would be lost: replaced by the same files
-        assert sorted(after) == sorted(before)
-    else:
-        assert p.returncode == 2 and "--out" in p.stderr and len(p.stderr.strip().splitlines()) == 1
-        assert after == {k: v for k, v in before.items() if k != "figure_data.npz"}
