@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import List, Optional
 
 import typer
+import typer.core
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
@@ -18,9 +19,38 @@ from rich.markup import escape
 
 from motorde_cli.errors import one_line, print_error
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+# Typer prints an argument's Python type after its name ("CONFIG <list[Path]>"); the metavar
+# already says what to give, so arguments show only that, as click and argparse do.
+if hasattr(typer.core.TyperArgument, "display_type_rich"):
+    typer.core.TyperArgument.display_type_rich = lambda self, ctx: None
+
+# Plain (click) help rather than rich panels: option values show their hints (PATH, NAME, N) and
+# flags show none, and help text in square brackets is printed as written.
+app = typer.Typer(no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
+                  context_settings={"help_option_names": ["-h", "--help"]},
                   help="Reproduce the DC-motor on-line tuning and CVT concurrent design papers.")
 console = Console(stderr=True)
+FORMATS = ("text", "json", "md")
+
+
+def _version(value: bool) -> None:
+    if value:
+        from motorde import __version__
+
+        typer.echo(f"motorde {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                       help="Print the version and exit.")) -> None:
+    """Reproduce the DC-motor on-line tuning and CVT concurrent design papers."""
+
+
+def _format(value: str, allowed: tuple[str, ...] = FORMATS) -> str:
+    if value not in allowed:
+        fail(f"--format: {value!r} is not valid; allowed: {', '.join(allowed)}")
+    return value
 
 
 def fail(message: str, code: int = 2) -> None:
@@ -35,18 +65,23 @@ def _terminate(signum, frame) -> None:
 @app.command()
 def run(
     # readable=False: the loader reports an unreadable file in one line (typer's check is a usage box)
-    config: Path = typer.Argument(..., help="Experiment config (YAML).", readable=False),
-    out: Optional[str] = typer.Option(None, "--out", help="Results directory (default: the config's out, results/)."),
-    seeds: Optional[int] = typer.Option(None, "--seeds", help="Number of seeds (runs 0..N-1)."),
-    variant: Optional[List[str]] = typer.Option(None, "--variant", help="Only this variant (repeatable)."),
-    jobs: Optional[int] = typer.Option(None, "--jobs", help="Parallel workers (-1: all cores)."),
+    config: Path = typer.Argument(..., metavar="CONFIG", help="Experiment config (YAML).", readable=False),
+    out: Optional[Path] = typer.Option(None, "--out", metavar="PATH",
+                                       help="Results directory (default: the config's out, results/)."),
+    seeds: Optional[int] = typer.Option(None, "--seeds", metavar="N", help="Number of seeds (runs 0..N-1)."),
+    variant: Optional[List[str]] = typer.Option(None, "--variant", metavar="NAME",
+                                                help="Only this variant or algorithm (repeatable); the oracle "
+                                                     "runs only when named."),
+    jobs: Optional[int] = typer.Option(None, "--jobs", metavar="N", help="Parallel workers (-1: all cores)."),
     force: bool = typer.Option(False, "--force", help="Recompute runs that are already finished."),
-    backend: Optional[str] = typer.Option(None, "--backend", help="joblib backend: loky, threading, sequential, dask."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (backend dask)."),
+    backend: Optional[str] = typer.Option(None, "--backend", metavar="NAME",
+                                          help="joblib backend: loky, threading, sequential, dask."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", metavar="ADDRESS",
+                                            help="Dask scheduler address (backend dask)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
-    reading: Optional[List[str]] = typer.Option(None, "--reading", help="Reading overlay: a name under "
+    reading: Optional[List[str]] = typer.Option(None, "--reading", metavar="NAME", help="Reading overlay: a name under "
                                                 "configs/readings/ or a path (repeatable, applied in order)."),
-    set_: Optional[List[str]] = typer.Option(None, "--set", help="Override a key: dotted.key=value, value "
+    set_: Optional[List[str]] = typer.Option(None, "--set", metavar="KEY=VALUE", help="Override a key: dotted.key=value, value "
                                              "parsed as YAML (repeatable; applied after --reading)."),
     dry_run: bool = typer.Option(False, "--dry-run", help="Validate and plan; print every run and whether it "
                                  "is finished, to do or damaged; write nothing."),
@@ -58,6 +93,7 @@ def run(
     """
     from motorde.experiments.runner import BatchInterrupted, plan, run_experiment
 
+    out = str(out) if out is not None else None
     if dry_run:
         _dry_run(config, out=out, seeds=seeds, variant=variant, jobs=jobs, backend=backend, scheduler=scheduler,
                  force=force, reading=reading, set_=set_)
@@ -131,8 +167,8 @@ def _dry_run(config: Path, *, out, seeds, variant, jobs, backend, scheduler, for
                   soft_wrap=True)
 
 
-def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None) -> str:
-    """The ok line for one config; UserError when it is invalid."""
+def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None) -> tuple[str, dict]:
+    """(the ok line, the json record's fields) for one config; UserError when it is invalid."""
     from motorde.experiments.cvt_calibration import is_calibration_config, resolve_calibration_config
     from motorde.experiments.overrides import load_reading, load_with_base
     from motorde.experiments.runner import plan
@@ -140,7 +176,7 @@ def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None)
     raw = load_with_base(path)
     if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
         resolve_calibration_config(raw)
-        return f"{path}: ok (cvt calibration)"
+        return f"{path}: ok (cvt calibration)", {"family": "cvt calibration"}
     if isinstance(raw, dict) and "reading" in raw:
         # an overlay is not a config: it must compose with every shipped config of its family
         name, values = load_reading(str(path))
@@ -149,53 +185,70 @@ def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None)
                    if (load_with_base(c) or {}).get("family") == family]
         for target in targets:
             plan(target, readings=[str(path)])
-        return f"{path}: ok (reading overlay '{name}', composes with {len(targets)} {family} config(s))"
+        return (f"{path}: ok (reading overlay '{name}', composes with {len(targets)} {family} config(s))",
+                {"family": family, "reading": name, "composes_with": [str(t) for t in targets]})
     points = plan(path, readings=reading, sets=set_)
     n = sum(len(specs) for _, specs in points)
     family = points[0][0].cfg["family"]
-    grid = f", {len(points)} sweep points" if len(points) > 1 or points[0][0].labels else ""
-    return f"{path}: ok ({family}, {n} runs{grid})"
+    sweep = len(points) > 1 or bool(points[0][0].labels)
+    grid = f", {len(points)} sweep points" if sweep else ""
+    return f"{path}: ok ({family}, {n} runs{grid})", {"family": family, "runs": n,
+                                                      "sweep_points": len(points) if sweep else 0}
 
 
 @app.command()
-def validate(
-    configs: List[Path] = typer.Argument(..., help="Config files to check.", readable=False),
-    reading: Optional[List[str]] = typer.Option(None, "--reading", help="Reading overlay applied to each config."),
-    set_: Optional[List[str]] = typer.Option(None, "--set", help="dotted.key=value applied to each config."),
-) -> None:
-    """Check configs without running or writing anything; one line per error, exit 2 if any fails."""
-    failed = False
+def validate(configs: List[Path] = typer.Argument(..., metavar="CONFIG", help="Config files to check.",
+                                           readable=False),
+             reading: Optional[List[str]] = typer.Option(None, "--reading", metavar="NAME",
+                                                         help="Reading overlay applied to each config."),
+             set_: Optional[List[str]] = typer.Option(None, "--set", metavar="KEY=VALUE",
+                                                      help="dotted.key=value applied to each config."),
+             format: str = typer.Option("text", "--format", metavar="FORMAT",
+                                        help="text (ok lines on stdout, errors on stderr) or json (one "
+                                             "record per config on stdout).")) -> None:
+    """Check configs without running or writing anything; one line per config, exit 2 if any fails."""
+    import json
+
+    _format(format, ("text", "json"))
+    out = Console(soft_wrap=True)  # ok lines are the command's output: stdout, so scripts can read them
+    failed, records = False, []
     for path in configs:
         try:
-            line = _validate_one(path, reading or None, set_ or None)
+            line, record = _validate_one(path, reading or None, set_ or None)
         except UserError as exc:
-            print_error(console, f"{path}: {exc}")
+            records.append({"config": str(path), "ok": False, "error": str(exc)})
+            if format == "text":
+                print_error(console, f"{path}: {exc}")
             failed = True
             continue
         except (RecursionError, MemoryError, OverflowError) as exc:  # a limit missed: still one line per file
-            print_error(console, f"{path}: internal error while checking ({type(exc).__name__}); please report it")
+            records.append({"config": str(path), "ok": False, "error": f"internal error ({type(exc).__name__})"})
+            if format == "text":
+                print_error(console, f"{path}: internal error while checking ({type(exc).__name__}); please report it")
             failed = True
             continue
-        console.print(line, highlight=False, markup=False, soft_wrap=True)
+        records.append({"config": str(path), "ok": True, **record})
+        if format == "text":
+            out.print(line, highlight=False, markup=False)
+    if format == "json":
+        typer.echo(json.dumps(records, indent=2))
     if failed:
         raise typer.Exit(2)
 
 
 @app.command()
-def options(family: str = typer.Argument("dc_motor", help="Family whose keys to list.")) -> None:
+def options(family: str = typer.Argument("dc_motor", metavar="FAMILY", help="Family whose keys to list."),
+            format: str = typer.Option("text", "--format", metavar="FORMAT",
+                                       help="text (for reading), json (for scripts) or md (a table).")) -> None:
     """List every config key of a family with its default and meaning."""
-    from rich.table import Table
+    from motorde_cli.options_cmd import render_options
 
-    from motorde.core.schema import describe
-    from motorde.experiments.config import common_schema
-    from motorde.experiments.families import FAMILY_MODULES, get_family
+    from motorde.experiments.families import FAMILY_MODULES
 
+    _format(format)
     if family not in FAMILY_MODULES:
         fail(f"family: {family!r} is not valid; allowed: {', '.join(FAMILY_MODULES)}")
-    table = Table("key", "default", "meaning", show_lines=False)
-    for key, default, doc in describe({**common_schema(tuple(FAMILY_MODULES)), **get_family(family).SCHEMA}):
-        table.add_row(key, default, doc)
-    Console().print(table)
+    typer.echo(render_options(family, format))
 
 
 from motorde_cli.stats_cmd import stats  # noqa: E402
@@ -208,6 +261,22 @@ app.command()(calibrate)
 
 from motorde_cli.doctor_cmd import doctor  # noqa: E402
 app.command()(doctor)
+
+
+from motorde_cli.compare_cmd import compare  # noqa: E402
+app.command()(compare)
+
+
+from motorde_cli.list_cmd import list_  # noqa: E402
+app.command("list")(list_)
+
+
+from motorde_cli.show_cmd import show  # noqa: E402
+app.command()(show)
+
+
+from motorde_cli.plot_cmd import plot  # noqa: E402
+app.command()(plot)
 
 
 def main() -> None:  # pragma: no cover - console entry

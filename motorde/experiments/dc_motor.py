@@ -70,6 +70,8 @@ def _variant_entry_problem(v) -> tuple[str, object, str] | None:
         return f".{first}", "(unknown key)", "variant keys name, F, K"
     if not isinstance(v.get("name"), str) or v.get("name") not in VARIANTS:
         return ".name", v.get("name"), "one of " + ", ".join(VARIANTS)
+    if "K" in v and not VARIANTS[v["name"]].uses_K:  # DC eq. 26: only the current-to-* mutations have a K
+        return ".K", v["K"], "no K for this variant (K belongs to " + ", ".join(n for n, d in VARIANTS.items() if d.uses_K) + ")"
     for key in ("F", "K"):
         if key == "F" and key not in v:
             return ".F", "(missing)", "F, a number in (0, 2]"
@@ -252,6 +254,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
     memory = None
     front_X = np.empty((0, 6))
     front_J = np.empty((0, 2))
+    fronts: list[np.ndarray] = []  # each window's front J (n_front, 2), for `motorde plot --t`
     n_eval = 0
     diverged = False
     filter_started = fl["init"] == FILTER_INITS.zero
@@ -298,6 +301,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
             win["n_feasible"][i] = out.n_feasible
             win["chosen_feasible"][i] = out.chosen_feasible
             front_X, front_J = out.front.X, out.front.J
+            fronts.append(front_J)
             p_raw[k + 1] = out.chosen
             p_applied[k + 1] = out.chosen if p_prev is None else eq28_filter(out.chosen, p_prev, fl["alpha"])
             filter_started = True
@@ -310,7 +314,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
             break
 
     return summarise_run(cfg, algorithm, t, x, y, u, p_applied, p_raw, p_true, win, front_X, front_J,
-                         n_eval, diverged, t0)
+                         n_eval, diverged, t0, window_fronts=np.concatenate(fronts) if fronts else None)
 
 
 # --- family interface used by the runner ------------------------------------------------------

@@ -44,13 +44,14 @@ def _independent_log_ratio() -> float:
 
 def test_stats_prints_the_score(stats_run):
     output, _ = stats_run
-    assert "Fidelity score against the DC-motor paper" in output
-    assert "claims C1-C6 reproduced" in output
+    # the summary's fidelity line (REPORT.md's summary, as stats prints it)
+    assert "Fidelity (Tables 2-5, score): median |log(ours/paper)|" in " ".join(output.split())
+    assert "claims C1-C6:" in output
 
 
 def test_report_carries_the_score_and_it_matches_a_recomputation(stats_run):
     _, out = stats_run
-    assert "## Fidelity score" in (out / "REPORT.md").read_text()
+    assert "### Fidelity score" in (out / "REPORT.md").read_text()
     table = pd.read_csv(out / "tables" / "fidelity.csv")
     value = table.loc[table["component"].str.startswith("median |log"), "value"].item()
     assert value == pytest.approx(_independent_log_ratio(), rel=1e-12)
