@@ -23,10 +23,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
-from numba import njit
 from scipy.linalg import expm
+
+from motorde.kernels.cvt_kernels import LANES, _f1, _L1, _theta_R, inertias, simulate_kernel, simulate_population
 
 N_VAR = 6
 
@@ -108,6 +110,7 @@ def fast_matrices(P: CVTParams) -> tuple[np.ndarray, np.ndarray]:
     return F, B
 
 
+@lru_cache(maxsize=64)
 def propagators(P: CVTParams, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """E = exp(hF) (3,3); G1, G2 (3,2): y(h) = E y0 + G1 w0 + G2 (w1 - w0)/h (first-order hold)."""
     F, B = fast_matrices(P)
@@ -116,127 +119,33 @@ def propagators(P: CVTParams, h: float) -> tuple[np.ndarray, np.ndarray, np.ndar
     Z[:3, 3:5] = B
     Z[3:5, 5:7] = np.eye(2)
     X = expm(Z * h)
+    # cached: one expm per (model, step) instead of one per simulate call; callers must not
+    # modify the arrays (the kernels only read them)
     return X[:3, :3].copy(), X[:3, 3:5].copy(), X[:3, 5:7].copy()
-
-
-@njit(cache=True)
-def _theta_R(x1, t):
-    """Eq. (22): theta_R = 1/2 arctan(tan(2 x1 t - pi/2)), wrapped with the real part only."""
-    a = 2.0 * x1 * t - 0.5 * np.pi
-    k = np.floor(a.real / np.pi + 0.5)
-    return 0.5 * (a - np.pi * k)
-
-
-@njit(cache=True)
-def _f1(x1, x3, x4, t, p1, p2, J1, J2, c):
-    """Rotor acceleration, eq. (16) (eta from eq. 8 as in eq. 5; eta = 1 when mu = 0)."""
-    b1, b2, Tm, TL, mu = c[0], c[1], c[2], c[3], c[8]
-    th = _theta_R(x1, t)
-    cs, sn = np.cos(th), np.sin(th)
-    r2 = p1 * p2  # 2 r (eq. 13)
-    if c[10] > 0.0:  # reading note 3: r = 0.0254 m of Sec. 3.1 in the dynamics instead of m N / 2
-        r2 = 2.0 * c[10] + 0.0 * p1
-    A = 1.0 + 2.0 * x3 / r2 * cs
-    eta = 1.0 - np.pi * mu / p1 * (1.0 + 1.0 / A)
-    num = (A * eta * Tm + J1 * eta * A * (2.0 * x3 / r2) * sn * x1 * x1 - TL
-           - (b2 + b1 * eta * A * A + J1 * eta * A * (2.0 * x4 / r2) * cs) * x1)
-    return num / (J2 + J1 * eta * A * A)
-
-
-@njit(cache=True)
-def _L1(x1, x3, t, p1, p2):
-    """Phi1 integrand, eq. (15): (1/p1)(p1 p2 + x3 cos)/(p1 p2 / 2 + x3 cos)."""
-    cs = np.cos(_theta_R(x1, t))
-    r2 = p1 * p2
-    return (r2 + x3 * cs) / (0.5 * r2 + x3 * cs) / p1
-
-
-@njit(cache=True)
-def inertias(p, rho, r_c, r_s):
-    """J1 (eq. 18) and J2 (eq. 19) of one design p (6,)."""
-    p1, p2, p3, p4 = p[0], p[1], p[2], p[3]
-    J1 = rho * np.pi * p2**4 * (p1 + 2.0) ** 2 * p1 * p1 * p3 / 32.0
-    J2 = rho * p3 / 4.0 * (3.0 * np.pi * r_c**4 - 32.0 / 3.0 * (p4 + p1 * p2) ** 4 - np.pi * r_s**4)
-    return J1, J2
-
-
-@njit(cache=True)
-def simulate_kernel(X, c, x0, E, G1, G2, h, n_steps, out):
-    """Integrate every design of X (N, 6) over [0, n_steps h]; out (N, 2) <- [int L1, q2 int u^2].
-
-    X may be float64 or complex128 (complex step). Non-finite or non-physical runs (J2 <= 0,
-    rotor inertia or A crossing zero) give NaN.
-    """
-    xr, rho, rc, rs, q2 = c[4], c[5], c[6], c[7], c[9]
-    for k in range(X.shape[0]):
-        p = X[k]
-        p1, p2, p5, p6 = p[0], p[1], p[4], p[5]
-        J1, J2 = inertias(p, rho, rc, rs)
-        if J2.real <= 0.0:
-            out[k, 0] = np.nan
-            out[k, 1] = np.nan
-            continue
-        x1 = x0[0] + 0.0 * p1
-        # fast vector y = [x2, x4, x3]
-        y0 = x0[1] + 0.0 * p1
-        y1 = x0[3] + 0.0 * p1
-        y2 = x0[2] + 0.0 * p1
-        z = 0.0 * p1
-        t = 0.0
-        u = -p5 * (xr - x1) - p6 * z
-        w1 = np.cos(_theta_R(x1, t))
-        f = _f1(x1, y2, y1, t, p1, p2, J1, J2, c)
-        Ln = _L1(x1, y2, t, p1, p2)
-        un2 = u * u
-        I1 = 0.0 * p1
-        I2 = 0.0 * p1
-        ok = True
-        for s in range(n_steps):
-            t1 = (s + 1) * h
-            # predictor (explicit Euler) for the slow states
-            x1p = x1 + h * f
-            zp = z + h * (xr - x1)
-            for it in range(2):  # predict, then correct once (Heun)
-                up = -p5 * (xr - x1p) - p6 * zp
-                cp = np.cos(_theta_R(x1p, t1))
-                du, dc = (up - u) / h, (cp - w1) / h
-                n0 = E[0, 0] * y0 + E[0, 1] * y1 + E[0, 2] * y2 + G1[0, 0] * u + G1[0, 1] * w1 + G2[0, 0] * du + G2[0, 1] * dc
-                n1 = E[1, 0] * y0 + E[1, 1] * y1 + E[1, 2] * y2 + G1[1, 0] * u + G1[1, 1] * w1 + G2[1, 0] * du + G2[1, 1] * dc
-                n2 = E[2, 0] * y0 + E[2, 1] * y1 + E[2, 2] * y2 + G1[2, 0] * u + G1[2, 1] * w1 + G2[2, 0] * du + G2[2, 1] * dc
-                fp = _f1(x1p, n2, n1, t1, p1, p2, J1, J2, c)
-                x1c = x1 + 0.5 * h * (f + fp)
-                zc = z + 0.5 * h * ((xr - x1) + (xr - x1p))
-                x1p, zp = x1c, zc
-            up = -p5 * (xr - x1p) - p6 * zp
-            cp = np.cos(_theta_R(x1p, t1))
-            du, dc = (up - u) / h, (cp - w1) / h
-            n0 = E[0, 0] * y0 + E[0, 1] * y1 + E[0, 2] * y2 + G1[0, 0] * u + G1[0, 1] * w1 + G2[0, 0] * du + G2[0, 1] * dc
-            n1 = E[1, 0] * y0 + E[1, 1] * y1 + E[1, 2] * y2 + G1[1, 0] * u + G1[1, 1] * w1 + G2[1, 0] * du + G2[1, 1] * dc
-            n2 = E[2, 0] * y0 + E[2, 1] * y1 + E[2, 2] * y2 + G1[2, 0] * u + G1[2, 1] * w1 + G2[2, 0] * du + G2[2, 1] * dc
-            x1, z, y0, y1, y2, u, w1, t = x1p, zp, n0, n1, n2, up, cp, t1
-            f = _f1(x1, y2, y1, t, p1, p2, J1, J2, c)
-            L = _L1(x1, y2, t, p1, p2)
-            u2 = u * u
-            I1 += 0.5 * h * (Ln + L)
-            I2 += 0.5 * h * (un2 + u2)
-            Ln, un2 = L, u2
-            if not (abs(x1.real) < 1e6 and abs(y2.real) < 1e3):
-                ok = False
-                break
-        if ok:
-            out[k, 0] = I1
-            out[k, 1] = q2 * I2
-        else:
-            out[k, 0] = np.nan
-            out[k, 1] = np.nan
 
 
 def n_steps(P: CVTParams) -> int:
     return int(round(P.t_final / P.dt))
 
 
-def simulate(X: np.ndarray, P: CVTParams) -> np.ndarray:
-    """Un-normalised objectives [Phi1, Phi2] (N, 2) of designs X (N, 6) (float or complex)."""
+KERNELS = ("auto", "population", "sequential")
+
+
+def simulate(X: np.ndarray, P: CVTParams, kernel: str = "auto") -> np.ndarray:
+    """Un-normalised objectives [Phi1, Phi2] (N, 2) of designs X (N, 6) (float or complex).
+
+    kernel: "population" (float X only: all designs in lockstep, SIMD,
+    ``cvt_kernels.simulate_population``), "sequential" (one design after the other,
+    ``cvt_kernels.simulate_kernel``: the reference of the population kernel and the benchmark
+    baseline; always used for complex X) or "auto": population from ``cvt_kernels.LANES``
+    designs on, sequential below, where a SIMD block would be mostly padding (one design costs
+    ~1.6 sequential evaluations in a block of 8) and where goal attainment evaluates its single
+    designs. The two kernels agree to within a few ulp on feasible designs
+    (tests/plants/test_cvt_kernels.py), so a design's objectives may differ in the last bits
+    between a batch of >= LANES designs and a smaller one.
+    """
+    if kernel not in KERNELS:
+        raise ValueError(f"kernel must be one of {KERNELS}, got {kernel!r}")
     X = np.atleast_2d(X)
     dtype = np.complex128 if np.iscomplexobj(X) else np.float64
     X = np.ascontiguousarray(X, dtype=dtype)
@@ -244,7 +153,10 @@ def simulate(X: np.ndarray, P: CVTParams) -> np.ndarray:
     h = P.t_final / ns
     E, G1, G2 = propagators(P, h)
     out = np.empty((X.shape[0], 2), dtype=dtype)
-    simulate_kernel(X, _consts(P), np.asarray(P.x0, float), E, G1, G2, h, ns, out)
+    if kernel == "auto":
+        kernel = "population" if X.shape[0] >= LANES else "sequential"
+    run = simulate_population if (kernel == "population" and dtype == np.float64) else simulate_kernel
+    run(X, _consts(P), np.asarray(P.x0, float), E, G1, G2, h, ns, out)
     return out
 
 

@@ -9,10 +9,15 @@ P = CVTParams(dt=2e-3, rho=1000.0, r_c=0.2005, r_s=0.05, J_eq=1e-8, mu=0.3, phi2
 X12 = np.array([28.843277, 0.001764, 0.020282, 0.055027, 5.024443, 0.017157])
 
 
-def test_integrator_matches_radau_within_0p1_percent():
-    ref = reference(X12, P, method="Radau", rtol=1e-9, atol=1e-12)
-    ours = simulate(X12[None, :], P)[0]
-    assert np.all(np.abs(ours / ref - 1) < 1e-3)
+@pytest.fixture(scope="module")
+def radau_x12():
+    return reference(X12, P, method="Radau", rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("kernel", ["population", "sequential"])
+def test_integrator_matches_radau_within_0p1_percent(radau_x12, kernel):
+    ours = simulate(X12[None, :], P, kernel=kernel)[0]
+    assert np.all(np.abs(ours / radau_x12 - 1) < 1e-3)
 
 
 def test_population_evaluation_equals_one_by_one():
