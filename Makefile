@@ -4,6 +4,11 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 MOTORDE := $(VENV)/bin/motorde
 STAMP  := $(VENV)/.motorde-installed
+# numba's machine code for every kernel signature, compiled once at install time (and again after
+# a kernel file changes) into motorde/kernels/__pycache__ (or $$NUMBA_CACHE_DIR), so that the first
+# run does not spend ~15 s compiling; see motorde/kernels/warm.py and docs/performance.md
+WARM   := $(VENV)/.motorde-kernels-warm
+KERNEL_SOURCES := $(wildcard motorde/kernels/*.py)
 JOBS   ?= -1
 RESULTS ?= results
 
@@ -18,25 +23,29 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-venv: $(STAMP)
+$(WARM): $(STAMP) $(KERNEL_SOURCES)
+	$(PY) -m motorde.kernels.warm
+	touch $(WARM)
+
+venv: $(STAMP) $(WARM)
 
 ## make test: the whole test suite (well under 10 minutes on 2 cores)
-test: $(STAMP)
+test: $(STAMP) $(WARM)
 	$(PY) -m pytest -q
 
 ## make test-fast: skip the slow cross-checks
-test-fast: $(STAMP)
+test-fast: $(STAMP) $(WARM)
 	$(PY) -m pytest -q -m "not slow"
 
 ## make reproduce: every config at full scale, then the statistics report
-reproduce: $(STAMP)
+reproduce: $(STAMP) $(WARM)
 	@for c in $(ALL_CONFIGS); do \
 	  echo "== $$c"; $(MOTORDE) run $$c --out $(RESULTS) --jobs $(JOBS) || exit 1; \
 	done
 	$(MOTORDE) stats $(RESULTS)
 
 ## make reproduce-quick: every config at 2 seeds into results-quick/ (the CI batch)
-reproduce-quick: $(STAMP)
+reproduce-quick: $(STAMP) $(WARM)
 	@for c in $(ALL_CONFIGS); do \
 	  echo "== $$c"; $(MOTORDE) run $$c --out results-quick --seeds 2 --jobs $(JOBS) --quiet || exit 1; \
 	done
@@ -44,7 +53,7 @@ reproduce-quick: $(STAMP)
 
 ## make bench: performance figures, written to results/bench.json (each script merges its own key;
 ## results/ is created when missing, so this works from a fresh clone)
-bench: $(STAMP)
+bench: $(STAMP) $(WARM)
 	@mkdir -p results
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
@@ -56,7 +65,7 @@ ABLATION_OPTIONS := optimiser.violation_measure=count memory.reevaluate=false co
   decision.set=population filter.kind=none filter.kind=two_tap filter.init=zero memory.seed_previous=raw \
   window.quadrature=trapezoid optimiser.ranking=j1 optimiser.tie_rule=parent \
   optimiser.current_to_rand_bin_base=best optimiser.survival=j1 decision.rule=min_j1
-ablations: $(STAMP)
+ablations: $(STAMP) $(WARM)
 	$(PY) scripts/ablate_dc.py --base configs/exp1.yaml --seeds 5 --variant current-to-rand/1 --variant best/1/bin \
 	  --out $(RESULTS)/ablations $(foreach o,$(ABLATION_OPTIONS),--option $(o))
 	cp $(RESULTS)/ablations/exp1_ablation.md docs/ablations/exp1_dc_options.md

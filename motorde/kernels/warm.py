@@ -1,0 +1,102 @@
+"""Compile every kernel signature the project calls, so that numba's on-disk cache is filled.
+
+``python -m motorde.kernels.warm`` (run by ``make venv``): each compiled entry point is called
+once on tiny inputs with exactly the argument types its callers pass (checked by
+``tests/experiments/test_kernel_warmup.py``, which fails if a real run still compiles something
+after warming). The machine code goes to numba's cache: ``$NUMBA_CACHE_DIR`` when set, otherwise
+the ``__pycache__`` folder beside each kernel file (``motorde/kernels/__pycache__/*.nbi, *.nbc``).
+numba keys that cache on the source file's modification time and size, so editing a kernel file
+(or a fresh clone, which sets new times) invalidates it: warm again after such a change.
+
+This module imports nothing of the project outside ``motorde.kernels``.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def warm_dc() -> None:
+    """``dc_kernels.run_closed_loop`` (the whole DC-motor run) and ``evaluate_window`` as the
+    Exp 4 window problem calls it."""
+    from motorde.kernels import dc_kernels as K
+
+    n, nw, NP = 6, 2, 5
+    iopt = np.zeros(K.N_IOPT, np.int64)
+    iopt[K.I_NP], iopt[K.I_GMAX], iopt[K.I_NW], iopt[K.I_N] = NP, 1, nw, n
+    iopt[K.I_MUT], iopt[K.I_CROSS], iopt[K.I_NIDX], iopt[K.I_NEED_ORDER] = K.MUT_CTR, K.CROSS_BIN, 3, 1
+    iopt[K.I_MEM], iopt[K.I_REEVAL], iopt[K.I_NSEEDMAX], iopt[K.I_VIOL] = 1, 1, 2, K.VM_MAGNITUDE
+    fopt = np.zeros(K.N_FOPT)
+    fopt[K.F_DT], fopt[K.F_UMIN], fopt[K.F_UMAX], fopt[K.F_F], fopt[K.F_K] = 1e-3, -24.0, 24.0, 0.5, 0.4
+    fopt[K.F_CR], fopt[K.F_W1], fopt[K.F_W2], fopt[K.F_ETA], fopt[K.F_ALPHA] = 0.9, 0.5, 0.5, 2.0, 0.5
+    fopt[K.F_DIVERGE] = 1e9
+    lower, upper = np.full(6, 0.5), np.full(6, 2.0)
+    rng = np.random.Generator(np.random.PCG64(0))
+    K.run_closed_loop(rng, iopt, fopt, np.zeros(3), np.zeros((n + 1, 3)), np.zeros(3), np.ones((n + 1, 6)),
+                      lower, upper, np.full(nw + 1, 1e-3), np.ones(K.N_CON))
+    # Exp 4 (problems.dc_window._evaluate_numba): int violation code, Python-float bounds of u
+    P = np.ones((3, 6))
+    for over in (False, True):
+        m = nw if over else 0
+        K.evaluate_window(P, 3, np.zeros(3), np.zeros(nw), np.zeros((nw, 3)), np.full(nw + 1, 1e-3), 1e-3,
+                          np.zeros(3), 0.0, np.ones(6), np.zeros(6), False, 0.5, 1.0, 0.1, 10.0, 1.0, 0,
+                          lower, upper, -24.0, 24.0, 1, np.ones(K.N_CON), over, np.zeros((m, 3)), np.zeros(m),
+                          np.ones((m, 6)), np.empty((3, 2)), np.empty((3, K.N_CON)), np.empty(3),
+                          np.empty(3, np.bool_))
+
+
+def warm_moo() -> None:
+    """NSGA-II ranking kernels (``optimisers.nsga2`` with engine "numba")."""
+    from motorde.kernels import moo_kernels as M
+
+    J = np.array([[1.0, 2.0], [2.0, 1.0], [3.0, 3.0]])
+    M.crowding_finite(J, M.nondominated_rank(J))
+
+
+def warm_cvt() -> None:
+    """CVT: the population kernel (float), the sequential one (float, small batches, and
+    complex128, the complex-step sensitivities) and the scalar helpers of ``plants.cvt.rhs``."""
+    from motorde.kernels import cvt_kernels as C
+
+    c = np.zeros(11)
+    c[5], c[6], c[7], c[9] = 1000.0, 0.2, 0.05, 1.0
+    E, G1, G2 = np.eye(3), np.zeros((3, 2)), np.zeros((3, 2))
+    X = np.tile(np.array([30.0, 0.002, 0.025, 0.06, 5.0, 0.1]), (2, 1))
+    C.simulate_population(X, c, np.zeros(4), E, G1, G2, 1e-3, 2, np.empty((2, 2)))
+    C.simulate_kernel(X, c, np.zeros(4), E, G1, G2, 1e-3, 2, np.empty((2, 2)))
+    Z = X.astype(np.complex128)
+    C.simulate_kernel(Z, c, np.zeros(4), E, G1, G2, 1e-3, 2, np.empty((2, 2), np.complex128))
+    C._theta_R(1.0, 0.1)
+    C._f1(1.0, 0.0, 0.0, 0.1, 30.0, 0.002, 1e-5, 1.0, c)
+    C._L1(1.0, 0.0, 0.1, 30.0, 0.002)
+    C.inertias(X[0], 1000.0, 0.2, 0.05)
+
+
+WARMERS = {"dc": warm_dc, "moo": warm_moo, "cvt": warm_cvt}
+
+
+def cache_location() -> str:
+    """Where numba writes the machine code of these kernels."""
+    from numba.core.config import CACHE_DIR
+
+    return CACHE_DIR or str(Path(__file__).resolve().parent / "__pycache__")
+
+
+def main(argv: list[str] | None = None) -> int:
+    names = (argv if argv is not None else sys.argv[1:]) or list(WARMERS)
+    t_all = time.perf_counter()
+    for name in names:
+        t0 = time.perf_counter()
+        WARMERS[name]()
+        print(f"motorde kernels: {name} ready ({time.perf_counter() - t0:.1f} s)")
+    print(f"motorde kernels: numba cache in {cache_location()} "
+          f"({time.perf_counter() - t_all:.1f} s; NUMBA_CACHE_DIR={os.environ.get('NUMBA_CACHE_DIR', 'unset')})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
