@@ -3,12 +3,17 @@
 Usage: ``python benchmarks/bench_cvt.py [--repeats 5] [--mde-repeats 1] [--ga-repeats 1]
 [--no-compile] [--no-ga] [--out results/bench.json]``
 
-Figures (median / min / max over repeats, in one process, after a warm-up that loads the JIT):
+Figures (median / min / max over repeats, in one process, after a warm-up that loads the JIT).
+The population and the MDE figures are measured for both integrators of ``plants.cvt``, in the
+same process one after the other, and their ratio is printed: "population" (the lockstep SIMD
+kernel that runs by default) and "sequential" (the one-design-at-a-time kernel it replaced, kept
+as reference and baseline; ``--no-baseline`` skips it):
 
-* model evaluations per second: ``plants.cvt.simulate`` (the compiled exponential-integrator
-  kernel) on a population of NP = 200 designs uniform in the configs/cvt_mde.yaml box;
+* model evaluations per second: ``plants.cvt.simulate`` on a population of NP = 200 designs
+  uniform in the configs/cvt_mde.yaml box;
 * time per CVT MDE run: configs/cvt_mde.yaml (NP = 200, G_max = 100, 20,200 evaluations), seed 0,
-  exactly what ``motorde run`` executes per seed; 1 repeat by default (``--mde-repeats``);
+  exactly what ``motorde run`` executes per seed (the baseline through ``CVTParams.kernel``);
+  1 repeat by default (``--mde-repeats``), and the two runs' results must be identical;
 * the goal-attainment protocol's total time: every run of configs/cvt_goal_attainment.yaml
   (Table II, single objective, warm starts, random starts) back to back, one core; 1 repeat by
   default (``--ga-repeats``);
@@ -24,6 +29,7 @@ Figures are merged into ``results/bench.json`` under ``"cvt"`` (read, update tha
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
 from pathlib import Path
@@ -39,7 +45,7 @@ from motorde.experiments.config import resolve_config  # noqa: E402
 from motorde.plants.cvt import reference, sensitivities, simulate  # noqa: E402
 
 NP_EVAL = 200
-TARGET_MDE_S = 60.0
+TARGET_MDE_S = 10.0  # issue 15 (issue 6 asked for 60 s)
 TARGET_GA_S = 120.0
 TARGET_ERR = 1e-3
 # Table IV rows checked against the reference: row 12 is tests/test_cvt_plant.py's design
@@ -67,14 +73,25 @@ def load_cfg(name: str) -> dict:
     return resolve_config(yaml.safe_load((ROOT / "configs" / f"{name}.yaml").read_text()))
 
 
-def eval_rate(cfg: dict, repeats: int) -> dict:
+@contextlib.contextmanager
+def cvt_kernel(kernel: str):
+    """Every CVTParams that ``cvt_family`` builds uses ``kernel`` (benchmark-only switch)."""
+    orig = cvt_family.params_from_cfg
+    cvt_family.params_from_cfg = lambda cfg: orig(cfg).with_(kernel=kernel)
+    try:
+        yield
+    finally:
+        cvt_family.params_from_cfg = orig
+
+
+def eval_rate(cfg: dict, repeats: int, kernel: str = "auto") -> dict:
     """simulate() on NP_EVAL designs uniform in the box: evaluations per second."""
     problem = cvt_family.make_problem(cfg)
     X = problem.lower + np.random.default_rng(0).random((NP_EVAL, 6)) * (problem.upper - problem.lower)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        simulate(X, problem.params)
+        simulate(X, problem.params, kernel=kernel)
         times.append(time.perf_counter() - t0)
     s = summary(times)
     s.update(population=NP_EVAL, evals_per_s=NP_EVAL / s["median_s"],
@@ -93,6 +110,7 @@ def mde_runs(cfg: dict, repeats: int) -> dict:
     s = summary(times)
     s.update(n_evaluations=int(row["n_evaluations"]), evals_per_s=row["n_evaluations"] / s["median_s"],
              n_nondominated=int(row["n_nondominated"]), hypervolume=float(row["hypervolume"]),
+             phi1_min=float(row["phi1_min"]), phi2_min=float(row["phi2_min"]),
              NP=cfg["optimiser"]["NP"], G_max=cfg["optimiser"]["G_max"])
     return s
 
@@ -148,6 +166,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--ga-repeats", type=int, default=1)
     ap.add_argument("--no-compile", action="store_true", help="skip the cold/warm JIT subprocesses")
     ap.add_argument("--no-ga", action="store_true", help="skip the goal-attainment protocol")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the sequential-kernel baseline")
     ap.add_argument("--out", type=Path, default=BENCH_JSON)
     args = ap.parse_args(argv)
 
@@ -159,9 +178,18 @@ def main(argv: list[str] | None = None) -> dict:
     simulate(x, cvt_family.params_from_cfg(mde_cfg))
     sensitivities(x, cvt_family.params_from_cfg(mde_cfg))
 
+    simulate(np.repeat(x, 8, axis=0), cvt_family.params_from_cfg(mde_cfg))  # the population kernel
+
     figures: dict = {}
     figures["evaluation"] = ev = eval_rate(mde_cfg, args.repeats)
     figures["mde_run"] = mde = mde_runs(mde_cfg, args.mde_repeats)
+    if not args.no_baseline:
+        figures["evaluation_baseline"] = ev0 = eval_rate(mde_cfg, args.repeats, kernel="sequential")
+        with cvt_kernel("sequential"):
+            figures["mde_run_baseline"] = mde0 = mde_runs(mde_cfg, args.mde_repeats)
+        same = all(mde0[k] == mde[k] for k in ("n_nondominated", "hypervolume", "phi1_min", "phi2_min"))
+        figures["ratio"] = {"evaluation": ev0["median_s"] / ev["median_s"],
+                            "mde_run": mde0["median_s"] / mde["median_s"], "mde_results_identical": same}
     if not args.no_ga:
         figures["goal_attainment"] = ga_protocol(ga_cfg, args.ga_repeats)
     figures["reference_error"] = err = reference_error(mde_cfg)
@@ -173,6 +201,11 @@ def main(argv: list[str] | None = None) -> dict:
     print(_row(f"MDE run (NP {mde['NP']}, G_max {mde['G_max']})", mde,
                f"{mde['n_evaluations']} evals, {mde['evals_per_s']:.0f} evals/s; target <= {TARGET_MDE_S:g} s "
                f"{'met' if mde['median_s'] <= TARGET_MDE_S else 'NOT met'}"))
+    if "ratio" in figures:
+        r = figures["ratio"]
+        print(_row("  baseline: simulate, sequential", ev0, f"population kernel x{r['evaluation']:.2f} faster"))
+        print(_row("  baseline: MDE run, sequential", mde0,
+                   f"population kernel x{r['mde_run']:.2f} faster; same MDE result: {r['mde_results_identical']}"))
     if "goal_attainment" in figures:
         ga = figures["goal_attainment"]
         print(_row(f"goal-attainment protocol ({ga['n_runs']} runs)", ga,

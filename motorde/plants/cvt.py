@@ -73,6 +73,10 @@ class CVTParams:
     r_fixed: float = 0.0254
     # --- numerics ---
     dt: float = 1.0e-3
+    # which compiled integrator ``simulate`` runs by default (``KERNELS``): "auto" is the
+    # production choice; "sequential" is the pre-SIMD kernel, kept as reference and as the
+    # baseline of benchmarks/bench_cvt.py
+    kernel: str = "auto"
 
     @property
     def d(self) -> float:
@@ -131,10 +135,10 @@ def n_steps(P: CVTParams) -> int:
 KERNELS = ("auto", "population", "sequential")
 
 
-def simulate(X: np.ndarray, P: CVTParams, kernel: str = "auto") -> np.ndarray:
+def simulate(X: np.ndarray, P: CVTParams, kernel: str | None = None) -> np.ndarray:
     """Un-normalised objectives [Phi1, Phi2] (N, 2) of designs X (N, 6) (float or complex).
 
-    kernel: "population" (float X only: all designs in lockstep, SIMD,
+    kernel (default ``P.kernel``): "population" (float X only: all designs in lockstep, SIMD,
     ``cvt_kernels.simulate_population``), "sequential" (one design after the other,
     ``cvt_kernels.simulate_kernel``: the reference of the population kernel and the benchmark
     baseline; always used for complex X) or "auto": population from ``cvt_kernels.LANES``
@@ -144,6 +148,7 @@ def simulate(X: np.ndarray, P: CVTParams, kernel: str = "auto") -> np.ndarray:
     (tests/plants/test_cvt_kernels.py), so a design's objectives may differ in the last bits
     between a batch of >= LANES designs and a smaller one.
     """
+    kernel = P.kernel if kernel is None else kernel
     if kernel not in KERNELS:
         raise ValueError(f"kernel must be one of {KERNELS}, got {kernel!r}")
     X = np.atleast_2d(X)
