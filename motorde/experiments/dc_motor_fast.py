@@ -114,10 +114,13 @@ def encode_options(cfg: dict, variant: dict) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
-                     base_seed: int) -> ClosedLoopResult:
+                     base_seed: int, baseline: bool = False) -> ClosedLoopResult:
     """``dc_motor.closed_loop`` for algorithm "mde", the whole loop in one compiled call.
 
-    Same signature and the same ``ClosedLoopResult(row, arrays)`` as the reference.
+    Same signature and the same ``ClosedLoopResult(row, arrays)`` as the reference. The kernel
+    draws the optimiser stream inline and evaluates the population in lockstep (SIMD);
+    ``baseline=True`` runs the engine before that (the Generator called per draw, candidates
+    one by one), for benchmarks/bench_dc_motor.py: both give the same floats.
     """
     if algorithm != "mde":
         raise ValueError(f"the numba engine runs algorithm 'mde' only, got {algorithm!r}")
@@ -139,8 +142,12 @@ def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
     t = np.arange(n + 1) * dt
     p_true = np.ascontiguousarray(true_parameters(t, pl["drift"], pl["load"], tuple(pl["load_window"])))
     wq = quadrature_weights(nw, dt, wn["quadrature"])
+    stream = rng if baseline else K.pcg_state(rng)
     x, y, u, p_applied, p_raw, win_arr, front_X, front_J, n_eval, diverged = K.run_closed_loop(
-        rng, iopt, fopt, np.asarray(pl["x0"], float), z, noise_std, p_true, p_min, p_max, wq, scale)
+        stream, iopt, fopt, np.asarray(pl["x0"], float), z, noise_std, p_true, p_min, p_max, wq, scale,
+        not baseline)
+    if not baseline:
+        K.set_pcg_state(rng, stream)
     win = {name: win_arr[i].copy() for i, name in
            enumerate(("J1", "J2", "n_front", "n_feasible", "chosen_feasible"))}
 

@@ -51,7 +51,9 @@ candidate, as in the reference) rather than raise ZeroDivisionError.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic, overload
 
 # --- option codes ---------------------------------------------------------------------------
 # A string option reaches the kernel as its position in its option list, which is defined once
@@ -89,6 +91,114 @@ N_CON = 14  # [g1, g2, g3 (6), g4 (6)], DCWindowProblem's column layout
 D = 6       # n_var, p_bar = [pb1..pb6]
 
 _JIT = dict(cache=True, error_model="numpy")
+
+# --- the run's random stream, drawn inline ------------------------------------------------
+# numpy's PCG64 (128-bit LCG, XSL-RR output; Generator.random = (next64 >> 11) * 2^-53,
+# Generator.integers(0, n) for n <= 2^32 = Lemire's method on the buffered 32-bit halves) written
+# out, so a draw is a few integer instructions instead of a call into the bit generator. The
+# state is a (6,) uint64 array [state_hi, state_lo, inc_hi, inc_lo, has_uint32, uinteger], read
+# from and written back to the Generator around the kernel (``pcg_state`` / ``set_pcg_state``):
+# the stream is the Generator's, number for number (tests/experiments/test_pcg_stream.py).
+# ``run_closed_loop`` runs on either: the Generator itself is today's engine, kept as the
+# baseline of benchmarks/bench_dc_motor.py.
+
+@intrinsic
+def _mulhi64(typingctx, a, b):
+    """High 64 bits of the 128-bit product of two uint64 (one mul instruction)."""
+    sig = types.uint64(types.uint64, types.uint64)
+
+    def codegen(context, builder, signature, args):
+        i128 = ir.IntType(128)
+        p = builder.mul(builder.zext(args[0], i128), builder.zext(args[1], i128))
+        return builder.trunc(builder.lshr(p, ir.Constant(i128, 64)), ir.IntType(64))
+
+    return sig, codegen
+
+
+_PCG_MUL_HI = np.uint64(2549297995355413924)   # numpy's PCG_DEFAULT_MULTIPLIER_128
+_PCG_MUL_LO = np.uint64(4865540595714422341)
+
+
+@njit(**_JIT)
+def pcg_next64(st):
+    """Advance the PCG64 state st (6,) and return the next 64-bit output."""
+    hi = st[0]
+    lo = st[1]
+    nlo = lo * _PCG_MUL_LO
+    nhi = _mulhi64(lo, _PCG_MUL_LO) + lo * _PCG_MUL_HI + hi * _PCG_MUL_LO
+    lo2 = nlo + st[3]
+    hi2 = nhi + st[2] + (np.uint64(1) if lo2 < nlo else np.uint64(0))
+    st[0] = hi2
+    st[1] = lo2
+    x = hi2 ^ lo2
+    rot = hi2 >> np.uint64(58)
+    return (x >> rot) | (x << ((np.uint64(64) - rot) & np.uint64(63)))
+
+
+@njit(**_JIT)
+def pcg_next32(st):
+    """numpy's next_uint32 of PCG64: the low half of a fresh output, the high half buffered."""
+    if st[4] != 0:
+        st[4] = 0
+        return st[5]
+    v = pcg_next64(st)
+    st[4] = 1
+    st[5] = v >> np.uint64(32)
+    return v & np.uint64(0xFFFFFFFF)
+
+
+def draw_double(g):
+    """Generator.random() of g: a numpy Generator or a PCG64 state array."""
+
+
+@overload(draw_double)
+def _draw_double(g):
+    if isinstance(g, types.Array):
+        return lambda g: np.float64(pcg_next64(g) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+    return lambda g: g.random()
+
+
+def draw_index(g, n):
+    """Generator.integers(0, n) of g (n <= 2^32)."""
+
+
+@overload(draw_index)
+def _draw_index(g, n):
+    if isinstance(g, types.Array):
+        def impl(g, n):
+            if n == 1:  # numpy returns the lower bound without drawing
+                return 0
+            rng_excl = np.uint64(n)
+            m = pcg_next32(g) * rng_excl
+            leftover = m & np.uint64(0xFFFFFFFF)
+            if leftover < rng_excl:
+                threshold = (np.uint64(0xFFFFFFFF) - (rng_excl - np.uint64(1))) % rng_excl
+                while leftover < threshold:
+                    m = pcg_next32(g) * rng_excl
+                    leftover = m & np.uint64(0xFFFFFFFF)
+            return np.int64(m >> np.uint64(32))
+        return impl
+    return lambda g, n: g.integers(0, n)
+
+_U64 = (1 << 64) - 1
+
+
+def pcg_state(g: np.random.Generator) -> np.ndarray:
+    """The (6,) uint64 state array of g's PCG64 bit generator (the inline stream's input)."""
+    s = g.bit_generator.state
+    if s["bit_generator"] != "PCG64":
+        raise ValueError(f"the inline stream is PCG64, got {s['bit_generator']}")
+    st, inc = s["state"]["state"], s["state"]["inc"]
+    return np.array([st >> 64, st & _U64, inc >> 64, inc & _U64, s["has_uint32"], s["uinteger"]], np.uint64)
+
+
+def set_pcg_state(g: np.random.Generator, st: np.ndarray) -> None:
+    """Write the state array st (6,) back into g, which then continues the inline stream."""
+    s = g.bit_generator.state
+    s["state"]["state"] = (int(st[0]) << 64) | int(st[1])
+    s["state"]["inc"] = (int(st[2]) << 64) | int(st[3])
+    s["has_uint32"], s["uinteger"] = int(st[4]), int(st[5])
+    g.bit_generator.state = s
 
 
 # --- small scalar helpers ----------------------------------------------------------------
@@ -164,10 +274,118 @@ def control_u(q1, q2, q3, q4, q5, q6, xs1, xs2, x2p, pt, acc_mode, dt, kp, kd, w
 
 
 
+# --- the window evaluation in lockstep (structure of arrays) -------------------------------
+
+LANES = 8   # candidates per SIMD block: 8 float64, one AVX-512 or two AVX2 registers
+# rows of a block: p_bar, the model state, the 18 sensitivities, J1 and J2
+R_P = 0      # 6 rows p1..p6
+R_X = 6      # 3 rows x0..x2
+R_S = 9      # 18 rows s_ij, i-major (s00, s01, s02, s10, ...)
+R_J = 27     # J1, J2
+N_ROWS = 29
+SIMD_BUFFER = N_ROWS * LANES
+
+
 @njit(**_JIT)
-def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev, use_pprev,
-                    alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max, viol_measure, scale,
-                    u_over_window, xw, x2pw, ptw, J, G, viol, feas):
+def window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt):
+    """J1, J2 (DC eqs. 3-12) of the LANES candidates whose p_bar fill rows R_P.. of the block B.
+
+    The loop body is :func:`evaluate_window_into`'s, operation for operation, with every state
+    and sensitivity a row of B and the candidates as the inner loop: the rows sit at constant
+    offsets in one array, so the compiler vectorises the loop without run-time overlap checks,
+    and what is common to the window (u, the measured state, the weight) is loaded once per
+    step for all candidates."""
+    for l in range(LANES):
+        B[(R_X + 0) * LANES + l] = x_start[0]
+        B[(R_X + 1) * LANES + l] = x_start[1]
+        B[(R_X + 2) * LANES + l] = x_start[2]
+        for q in range(18):
+            B[(R_S + q) * LANES + l] = 0.0
+        B[R_J * LANES + l] = 0.0
+        B[(R_J + 1) * LANES + l] = 0.0
+    for k in range(n):
+        u = u_win[k]
+        m0 = x_meas[k, 0]
+        m1 = x_meas[k, 1]
+        m2 = x_meas[k, 2]
+        w = wq[k + 1]
+        for l in range(LANES):
+            p1 = B[0 * LANES + l]; p2 = B[1 * LANES + l]; p3 = B[2 * LANES + l]
+            p4 = B[3 * LANES + l]; p5 = B[4 * LANES + l]; p6 = B[5 * LANES + l]
+            x0 = B[6 * LANES + l]; x1 = B[7 * LANES + l]; x2 = B[8 * LANES + l]
+            s00 = B[9 * LANES + l]; s01 = B[10 * LANES + l]; s02 = B[11 * LANES + l]
+            s10 = B[12 * LANES + l]; s11 = B[13 * LANES + l]; s12 = B[14 * LANES + l]
+            s20 = B[15 * LANES + l]; s21 = B[16 * LANES + l]; s22 = B[17 * LANES + l]
+            s30 = B[18 * LANES + l]; s31 = B[19 * LANES + l]; s32 = B[20 * LANES + l]
+            s40 = B[21 * LANES + l]; s41 = B[22 * LANES + l]; s42 = B[23 * LANES + l]
+            s50 = B[24 * LANES + l]; s51 = B[25 * LANES + l]; s52 = B[26 * LANES + l]
+            nx0 = x0 + dt * x1
+            nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
+            nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
+            d00 = s01
+            d01 = -p1 * s01 + p2 * s02 - x1
+            d02 = -p3 * s01 - p4 * s02
+            d10 = s11
+            d11 = -p1 * s11 + p2 * s12 + x2
+            d12 = -p3 * s11 - p4 * s12
+            d20 = s21
+            d21 = -p1 * s21 + p2 * s22
+            d22 = -p3 * s21 - p4 * s22 - x1
+            d30 = s31
+            d31 = -p1 * s31 + p2 * s32
+            d32 = -p3 * s31 - p4 * s32 - x2
+            d40 = s41
+            d41 = -p1 * s41 + p2 * s42
+            d42 = -p3 * s41 - p4 * s42 + u
+            d50 = s51
+            d51 = -p1 * s51 + p2 * s52 - 1.0
+            d52 = -p3 * s51 - p4 * s52
+            s00 = s00 + dt * d00; s01 = s01 + dt * d01; s02 = s02 + dt * d02
+            s10 = s10 + dt * d10; s11 = s11 + dt * d11; s12 = s12 + dt * d12
+            s20 = s20 + dt * d20; s21 = s21 + dt * d21; s22 = s22 + dt * d22
+            s30 = s30 + dt * d30; s31 = s31 + dt * d31; s32 = s32 + dt * d32
+            s40 = s40 + dt * d40; s41 = s41 + dt * d41; s42 = s42 + dt * d42
+            s50 = s50 + dt * d50; s51 = s51 + dt * d51; s52 = s52 + dt * d52
+            e0 = m0 - nx0
+            e1 = m1 - nx1
+            e2 = m2 - nx2
+            J1 = B[27 * LANES + l] + w * (e0 * e0 + e1 * e1 + e2 * e2)
+            g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)
+            g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
+            g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
+            g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
+            g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
+            g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
+            J2 = B[28 * LANES + l] + w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
+            B[6 * LANES + l] = nx0; B[7 * LANES + l] = nx1; B[8 * LANES + l] = nx2
+            B[9 * LANES + l] = s00; B[10 * LANES + l] = s01; B[11 * LANES + l] = s02
+            B[12 * LANES + l] = s10; B[13 * LANES + l] = s11; B[14 * LANES + l] = s12
+            B[15 * LANES + l] = s20; B[16 * LANES + l] = s21; B[17 * LANES + l] = s22
+            B[18 * LANES + l] = s30; B[19 * LANES + l] = s31; B[20 * LANES + l] = s32
+            B[21 * LANES + l] = s40; B[22 * LANES + l] = s41; B[23 * LANES + l] = s42
+            B[24 * LANES + l] = s50; B[25 * LANES + l] = s51; B[26 * LANES + l] = s52
+            B[27 * LANES + l] = J1; B[28 * LANES + l] = J2
+
+@njit(**_JIT)
+def window_objectives_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, J):
+    """J[:n_rows] (2 columns) of the candidates P[:n_rows] (6), LANES at a time in the block
+    buffer B (SIMD_BUFFER,); the last block is padded with copies of the last row."""
+    n = u_win.shape[0]
+    for r0 in range(0, n_rows, LANES):
+        for l in range(LANES):
+            r = min(r0 + l, n_rows - 1)
+            for j in range(6):
+                B[j * LANES + l] = P[r, j]
+        window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt)
+        for l in range(min(LANES, n_rows - r0)):
+            J[r0 + l, 0] = B[27 * LANES + l]
+            J[r0 + l, 1] = B[28 * LANES + l]
+
+
+@njit(**_JIT)
+def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
+                         use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
+                         viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas):
     """Objectives, constraints and violation of the first ``n_rows`` rows of ``P``.
 
     P: (>= n_rows, 6) candidates p_bar. Window data (Definition 2): x_start (3,) measured state at
@@ -185,9 +403,17 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
     identical); only the sums over time steps in J1/J2 are accumulated sequentially, where the
     reference's einsum uses its own SIMD order: J1/J2 agree to ~1e-15 relative, not bit for bit.
     The k = 0 sample is skipped: e_bar(t_m) = 0 and s(t_m) = 0, so its term is exactly zero.
+
+    B: the SIMD buffer. Empty (size 0): J1/J2 candidate by candidate, as above (today's engine,
+    the baseline). Of size SIMD_BUFFER: J1/J2 of all rows first by :func:`window_objectives_simd`,
+    the same operations in the same order per candidate, so the same floats
+    (tests/experiments/test_dc_simd.py); the constraints and the violation are the same code.
     """
     n = u_win.shape[0]
     t = np.empty(N_CON)  # magnitude terms, reused across rows
+    simd = B.shape[0] > 0
+    if simd:
+        window_objectives_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, J)
     for r in range(n_rows):
         p1 = P[r, 0]
         p2 = P[r, 1]
@@ -195,73 +421,76 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
         p4 = P[r, 3]
         p5 = P[r, 4]
         p6 = P[r, 5]
-        # estimated model x_bar and sensitivities s^i_j (DC eqs. 7-12), zero initial conditions
-        x0 = x_start[0]
-        x1 = x_start[1]
-        x2 = x_start[2]
-        s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
-        s30 = s31 = s32 = s40 = s41 = s42 = s50 = s51 = s52 = 0.0
-        J1 = 0.0
-        J2 = 0.0
-        for k in range(n):
-            u = u_win[k]
-            nx0 = x0 + dt * x1
-            nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
-            nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
-            # ds = A s + df/dp; the extra df/dp terms are added after, as the reference does
-            d00 = s01
-            d01 = -p1 * s01 + p2 * s02 - x1        # DC eq. 7
-            d02 = -p3 * s01 - p4 * s02
-            d10 = s11
-            d11 = -p1 * s11 + p2 * s12 + x2        # DC eq. 8
-            d12 = -p3 * s11 - p4 * s12
-            d20 = s21
-            d21 = -p1 * s21 + p2 * s22
-            d22 = -p3 * s21 - p4 * s22 - x1        # DC eq. 9
-            d30 = s31
-            d31 = -p1 * s31 + p2 * s32
-            d32 = -p3 * s31 - p4 * s32 - x2        # DC eq. 10
-            d40 = s41
-            d41 = -p1 * s41 + p2 * s42
-            d42 = -p3 * s41 - p4 * s42 + u         # DC eq. 11
-            d50 = s51
-            d51 = -p1 * s51 + p2 * s52 - 1.0       # DC eq. 12
-            d52 = -p3 * s51 - p4 * s52
-            s00 = s00 + dt * d00
-            s01 = s01 + dt * d01
-            s02 = s02 + dt * d02
-            s10 = s10 + dt * d10
-            s11 = s11 + dt * d11
-            s12 = s12 + dt * d12
-            s20 = s20 + dt * d20
-            s21 = s21 + dt * d21
-            s22 = s22 + dt * d22
-            s30 = s30 + dt * d30
-            s31 = s31 + dt * d31
-            s32 = s32 + dt * d32
-            s40 = s40 + dt * d40
-            s41 = s41 + dt * d41
-            s42 = s42 + dt * d42
-            s50 = s50 + dt * d50
-            s51 = s51 + dt * d51
-            s52 = s52 + dt * d52
-            x0 = nx0
-            x1 = nx1
-            x2 = nx2
-            e0 = x_meas[k, 0] - x0
-            e1 = x_meas[k, 1] - x1
-            e2 = x_meas[k, 2] - x2
-            w = wq[k + 1]
-            J1 += w * (e0 * e0 + e1 * e1 + e2 * e2)
-            g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)   # DC eq. 4
-            g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
-            g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
-            g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
-            g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
-            g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
-            J2 += w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
-        J[r, 0] = J1
-        J[r, 1] = J2
+        if simd:
+            J1 = J[r, 0]
+        else:
+            # estimated model x_bar and sensitivities s^i_j (DC eqs. 7-12), zero initial conditions
+            x0 = x_start[0]
+            x1 = x_start[1]
+            x2 = x_start[2]
+            s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
+            s30 = s31 = s32 = s40 = s41 = s42 = s50 = s51 = s52 = 0.0
+            J1 = 0.0
+            J2 = 0.0
+            for k in range(n):
+                u = u_win[k]
+                nx0 = x0 + dt * x1
+                nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
+                nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
+                # ds = A s + df/dp; the extra df/dp terms are added after, as the reference does
+                d00 = s01
+                d01 = -p1 * s01 + p2 * s02 - x1        # DC eq. 7
+                d02 = -p3 * s01 - p4 * s02
+                d10 = s11
+                d11 = -p1 * s11 + p2 * s12 + x2        # DC eq. 8
+                d12 = -p3 * s11 - p4 * s12
+                d20 = s21
+                d21 = -p1 * s21 + p2 * s22
+                d22 = -p3 * s21 - p4 * s22 - x1        # DC eq. 9
+                d30 = s31
+                d31 = -p1 * s31 + p2 * s32
+                d32 = -p3 * s31 - p4 * s32 - x2        # DC eq. 10
+                d40 = s41
+                d41 = -p1 * s41 + p2 * s42
+                d42 = -p3 * s41 - p4 * s42 + u         # DC eq. 11
+                d50 = s51
+                d51 = -p1 * s51 + p2 * s52 - 1.0       # DC eq. 12
+                d52 = -p3 * s51 - p4 * s52
+                s00 = s00 + dt * d00
+                s01 = s01 + dt * d01
+                s02 = s02 + dt * d02
+                s10 = s10 + dt * d10
+                s11 = s11 + dt * d11
+                s12 = s12 + dt * d12
+                s20 = s20 + dt * d20
+                s21 = s21 + dt * d21
+                s22 = s22 + dt * d22
+                s30 = s30 + dt * d30
+                s31 = s31 + dt * d31
+                s32 = s32 + dt * d32
+                s40 = s40 + dt * d40
+                s41 = s41 + dt * d41
+                s42 = s42 + dt * d42
+                s50 = s50 + dt * d50
+                s51 = s51 + dt * d51
+                s52 = s52 + dt * d52
+                x0 = nx0
+                x1 = nx1
+                x2 = nx2
+                e0 = x_meas[k, 0] - x0
+                e1 = x_meas[k, 1] - x1
+                e2 = x_meas[k, 2] - x2
+                w = wq[k + 1]
+                J1 += w * (e0 * e0 + e1 * e1 + e2 * e2)
+                g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)   # DC eq. 4
+                g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
+                g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
+                g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
+                g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
+                g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
+                J2 += w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
+            J[r, 0] = J1
+            J[r, 1] = J2
         # g1/g2: the control this candidate would produce (DC eq. 2), after the DC eq. 28 filter
         if use_pprev:
             q1 = eq28_filter(alpha, p1, p_prev[0])
@@ -329,6 +558,16 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
         feas[r] = v == 0.0
 
 
+@njit(**_JIT)
+def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev, use_pprev,
+                    alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max, viol_measure, scale,
+                    u_over_window, xw, x2pw, ptw, J, G, viol, feas):
+    """:func:`evaluate_window_into` candidate by candidate (the Exp 4 window problem's entry)."""
+    evaluate_window_into(np.empty(0), P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
+                         use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
+                         viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas)
+
+
 # --- DE operators ------------------------------------------------------------------------
 
 @njit(**_JIT)
@@ -344,7 +583,7 @@ def distinct_indices(rng, n_pop, k, R):
     for i in range(n_pop):
         m = 0  # entries in the top-k list, kept sorted by (key, index)
         for j in range(n_pop):
-            kj = rng.random()  # drawn for j == i too: the reference draws the whole row
+            kj = draw_double(rng)  # drawn for j == i too: the reference draws the whole row
             if j == i:
                 continue
             if m == k and not kj < top_key[k - 1]:
@@ -362,13 +601,65 @@ def distinct_indices(rng, n_pop, k, R):
 
 
 @njit(**_JIT)
+def distinct_indices_pcg(st, n_pop, k, R):
+    """``distinct_indices`` on the inline PCG64 stream, branch-free.
+
+    Each uniform key is the 53-bit integer behind ``random()`` (the double is that integer times
+    2^-53, so the two orders agree, ties included); packed with its column index as
+    key * 1024 + j, one integer comparison orders by key and then by index, which is the stable
+    argsort's order. The four smallest of a row are kept by min/max insertion; the diagonal gets
+    the largest value so it is never kept. Needs n_pop <= 1024 (checked by the caller).
+    """
+    big = np.int64(0x7FFFFFFFFFFFFFFF)
+    for i in range(n_pop):
+        a0 = big
+        a1 = big
+        a2 = big
+        a3 = big
+        for j in range(n_pop):
+            v = (np.int64(pcg_next64(st) >> np.uint64(11)) << 10) | j
+            if j == i:
+                v = big
+            n3 = max(a2, min(a3, v))
+            n2 = max(a1, min(a2, v))
+            n1 = max(a0, min(a1, v))
+            a0 = min(a0, v)
+            a1 = n1
+            a2 = n2
+            a3 = n3
+        R[i, 0] = a0 & 1023
+        if k > 1:
+            R[i, 1] = a1 & 1023
+        if k > 2:
+            R[i, 2] = a2 & 1023
+        if k > 3:
+            R[i, 3] = a3 & 1023
+
+def draw_distinct(g, n_pop, k, R):
+    """``distinct_indices`` for either stream: branch-free on the inline PCG64 state (n_pop <=
+    1024), the reference loop otherwise. The same indices from the same stream consumption."""
+
+
+@overload(draw_distinct)
+def _draw_distinct(g, n_pop, k, R):
+    if isinstance(g, types.Array):
+        def impl(g, n_pop, k, R):
+            if n_pop <= 1024:
+                distinct_indices_pcg(g, n_pop, k, R)
+            else:
+                distinct_indices(g, n_pop, k, R)
+        return impl
+    return lambda g, n_pop, k, R: distinct_indices(g, n_pop, k, R)
+
+
+@njit(**_JIT)
 def binomial_mask(rng, n_pop, dim, CR, M):
     """M (n_pop, dim) bool: rand < CR or j = j_rand. Draws the uniforms first, then j_rand."""
     for i in range(n_pop):
         for j in range(dim):
-            M[i, j] = rng.random() < CR
+            M[i, j] = draw_double(rng) < CR
     for i in range(n_pop):
-        M[i, rng.integers(0, dim)] = True
+        M[i, draw_index(rng, dim)] = True
 
 
 @njit(**_JIT)
@@ -376,13 +667,13 @@ def exponential_mask(rng, n_pop, dim, CR, M):
     """M (n_pop, dim) bool, Storn & Price exponential crossover (starts first, then the runs)."""
     start = np.empty(n_pop, np.int64)
     for i in range(n_pop):
-        start[i] = rng.integers(0, dim)
+        start[i] = draw_index(rng, dim)
     length = np.empty(n_pop, np.int64)
     for i in range(n_pop):
         L = 1
         alive = True
         for j in range(dim - 1):
-            ok = rng.random() < CR
+            ok = draw_double(rng) < CR
             alive = alive and ok
             if alive:
                 L += 1
@@ -459,7 +750,7 @@ def repair(U, lower, upper, mode, rng):
     if mode == BH_RESAMPLE:
         for i in range(n_pop):
             for j in range(dim):
-                fresh = lower[j] + rng.random() * (upper[j] - lower[j])
+                fresh = lower[j] + draw_double(rng) * (upper[j] - lower[j])
                 if U[i, j] < lower[j] or U[i, j] > upper[j]:
                     U[i, j] = fresh
         return
@@ -583,7 +874,7 @@ def child_survives(rng, pJ, pv, pf, cJ, cv, cf, tie_rule, survival, take):
     n_pop = pJ.shape[0]
     coin = np.empty(n_pop, np.bool_)
     for i in range(n_pop):
-        coin[i] = rng.random() <= 0.5
+        coin[i] = draw_double(rng) <= 0.5
     for i in range(n_pop):
         if pf[i] and cf[i]:
             if survival == SURV_PARETO:
@@ -726,7 +1017,7 @@ def plant_step(x, k, u_plant, pk, dt):
 
 @njit(**_JIT)
 def window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_pprev, alpha, kp, kd, w_ref, sign, acc_mode,
-                   lower, upper, u_lo, u_hi, viol_measure, scale, u_over_window):
+                   lower, upper, u_lo, u_hi, viol_measure, scale, u_over_window, B):
     """W: the window t_start..t_end as the tuple of ``evaluate_window``'s arguments
     (``dc_motor.closed_loop`` building WindowData, ControlContext and DCWindowProblem).
 
@@ -746,15 +1037,15 @@ def window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_pprev, alpha, k
         x2pw = np.empty(0)
     return (y[start], u[start:end], y[start + 1:end + 1], wq, dt, y[end], y[end - 1, 1], p_true[end], p_prev,
             use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure, scale,
-            u_over_window, xw, x2pw, ptw)
+            u_over_window, xw, x2pw, ptw, B)
 
 
 @njit(inline="always", **_JIT)
 def evaluate_rows(W, P, n_rows, J, G, viol, feas):
     """``evaluate_population(problem, P[:n_rows])``: :func:`evaluate_window` on the window W."""
-    evaluate_window(P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10], W[11], W[12],
-                    W[13], W[14], W[15], W[16], W[17], W[18], W[19], W[20], W[21], W[22], W[23], W[24], W[25],
-                    J, G, viol, feas)
+    evaluate_window_into(W[26], P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10],
+                         W[11], W[12], W[13], W[14], W[15], W[16], W[17], W[18], W[19], W[20], W[21], W[22],
+                         W[23], W[24], W[25], J, G, viol, feas)
 
 
 @njit(**_JIT)
@@ -812,7 +1103,7 @@ def induced_population(rng, X, aX, aJ, na, from_memory, previous, n_seed_max, lo
         ns = 1
     for i in range(ns, NP):
         for j in range(D):
-            X[i, j] = lower[j] + rng.random() * span[j]
+            X[i, j] = lower[j] + draw_double(rng) * span[j]
 
 
 @njit(**_JIT)
@@ -820,7 +1111,7 @@ def trial_vectors(rng, mut, cross, n_idx, X, best, feas, sec, F, K, CR, R, V, M,
     """U (NP, 6) <- mutation (DC eq. 26) plus crossover of the whole population X (NP, 6)
     (``de_variants.trial_vectors``). R (NP, 4), V (NP, 6), M (NP, 6) bool: scratch."""
     n_pop, dim = X.shape
-    distinct_indices(rng, n_pop, n_idx, R)
+    draw_distinct(rng, n_pop, n_idx, R)
     mutate(mut, X, R, best, feas, sec, F, K, V)
     if cross == CROSS_BIN:
         binomial_mask(rng, n_pop, dim, CR, M)
@@ -940,7 +1231,7 @@ def solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous,
 
 
 @njit(**_JIT)
-def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale):
+def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, simd):
     """Algorithm 1 with MDE-IIP-NDSM for one run (``dc_motor.closed_loop``, algorithm "mde").
 
     rng: the run's optimiser Generator (STREAM_OPTIMISER). iopt (N_IOPT,), fopt (N_FOPT,): option
@@ -1011,6 +1302,7 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     n_eval = 0
     diverged = False
     p_prev = np.zeros(6)
+    B = np.empty(SIMD_BUFFER if simd else 0)
 
     for k in range(n):
         u_plant = u[k]
@@ -1036,7 +1328,7 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
             filter_state(fkind, prev_applied, prev_raw, p_prev)
         W = window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_filter and constraint_applied, alpha, kp,
                            kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure, scale,
-                           u_over_window)
+                           u_over_window, B)
         previous = prev_applied if seed_filtered else prev_raw
         aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval_w = solve_window(
             rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous, span, online, de)

@@ -35,9 +35,9 @@ def warm_dc() -> None:
     fopt[K.F_CR], fopt[K.F_W1], fopt[K.F_W2], fopt[K.F_ETA], fopt[K.F_ALPHA] = 0.9, 0.5, 0.5, 2.0, 0.5
     fopt[K.F_DIVERGE] = 1e9
     lower, upper = np.full(6, 0.5), np.full(6, 2.0)
-    rng = np.random.Generator(np.random.PCG64(0))
-    K.run_closed_loop(rng, iopt, fopt, np.zeros(3), np.zeros((n + 1, 3)), np.zeros(3), np.ones((n + 1, 6)),
-                      lower, upper, np.full(nw + 1, 1e-3), np.ones(K.N_CON))
+    st = K.pcg_state(np.random.Generator(np.random.PCG64(0)))  # the inline stream, as dc_motor_fast
+    K.run_closed_loop(st, iopt, fopt, np.zeros(3), np.zeros((n + 1, 3)), np.zeros(3), np.ones((n + 1, 6)),
+                      lower, upper, np.full(nw + 1, 1e-3), np.ones(K.N_CON), True)
     # Exp 4 (problems.dc_window._evaluate_numba): int violation code, Python-float bounds of u
     P = np.ones((3, 6))
     for over in (False, True):
