@@ -21,14 +21,14 @@ import numpy as np
 
 
 def warm_dc() -> None:
-    """``dc_kernels.run_closed_loop`` (the whole DC-motor run) and ``evaluate_window`` as the
-    Exp 4 window problem calls it."""
+    """``dc_kernels.run_closed_loop`` (the whole DC-motor run, on the inline stream and on the
+    Generator) and ``evaluate_window`` as the Exp 4 window problem calls it."""
     from motorde.kernels import dc_kernels as K
 
     n, nw, NP = 6, 2, 5
     iopt = np.zeros(K.N_IOPT, np.int64)
     iopt[K.I_NP], iopt[K.I_GMAX], iopt[K.I_NW], iopt[K.I_N] = NP, 1, nw, n
-    iopt[K.I_MUT], iopt[K.I_CROSS], iopt[K.I_NIDX], iopt[K.I_NEED_ORDER] = K.MUT_CTR, K.CROSS_BIN, 3, 1
+    iopt[K.I_MUT], iopt[K.I_CROSS], iopt[K.I_NIDX], iopt[K.I_NEED_ORDER] = K.MUT_CURRENT_TO_RAND_1, K.CROSS_BIN, 3, 1
     iopt[K.I_MEM], iopt[K.I_REEVAL], iopt[K.I_NSEEDMAX], iopt[K.I_VIOL] = 1, 1, 2, K.VM_MAGNITUDE
     fopt = np.zeros(K.N_FOPT)
     fopt[K.F_DT], fopt[K.F_UMIN], fopt[K.F_UMAX], fopt[K.F_F], fopt[K.F_K] = 1e-3, -24.0, 24.0, 0.5, 0.4
@@ -38,6 +38,10 @@ def warm_dc() -> None:
     st = K.pcg_state(np.random.Generator(np.random.PCG64(0)))  # the inline stream, as dc_motor_fast
     K.run_closed_loop(st, iopt, fopt, np.zeros(3), np.zeros((n + 1, 3)), np.zeros(3), np.ones((n + 1, 6)),
                       lower, upper, np.full(nw + 1, 1e-3), np.ones(K.N_CON), True)
+    # today's engine on the Generator, the baseline of benchmarks/bench_dc_motor.py and of
+    # tests/experiments/test_dc_simd.py (compiled here so neither pays the compile)
+    K.run_closed_loop(np.random.Generator(np.random.PCG64(0)), iopt, fopt, np.zeros(3), np.zeros((n + 1, 3)),
+                      np.zeros(3), np.ones((n + 1, 6)), lower, upper, np.full(nw + 1, 1e-3), np.ones(K.N_CON), False)
     # Exp 4 (problems.dc_window._evaluate_numba): int violation code, Python-float bounds of u
     P = np.ones((3, 6))
     for over in (False, True):
