@@ -4,11 +4,15 @@ Usage: ``python benchmarks/bench_dc_motor.py [--repeats 7] [--quick] [--no-compi
 
 Measured in the same process (same machine load):
 
-* numba engine, exp1 defaults (current-to-rand/1, F = 0.5, K = 0.4), full horizon t_f = 3 s,
-  after JIT warm-up: median / min / max over ``--repeats`` runs;
+* the numba engine ("simd": the optimiser stream drawn inline, the population evaluated in
+  lockstep) and today's engine before it ("baseline": ``fast_closed_loop(baseline=True)``, the
+  Generator called per draw, candidates one by one), exp1 defaults (current-to-rand/1, F = 0.5,
+  K = 0.4), full horizon t_f = 3 s, after JIT warm-up: ``--repeats`` runs of each, alternating
+  baseline / simd so that both see the same load; median / min / max, CPU time, their ratio,
+  and whether the two runs' results are identical (they must be);
 * the numpy engine on the same run, once (``--quick``: a t_f = 0.6 s run, scaled up by the ratio
   of windows, which is stated in the output);
-* their ratio and the evaluations per second of each;
+* the ratio numpy / simd and the evaluations per second of each;
 * JIT compile time, each in a fresh subprocess: "cold" with an empty ``NUMBA_CACHE_DIR`` (a real
   compile), "warm" with that directory filled (numba's on-disk cache is loaded);
 * scaling of the numba engine with NP (10, 25, 50), G_max (25, 50, 100) and the window length
@@ -33,10 +37,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # _common, when run as
 from _common import BENCH_JSON, merge_json, probe_in_fresh_interpreters  # noqa: E402
 
 from motorde.experiments import dc_motor as dm  # noqa: E402
+from motorde.experiments.dc_motor_fast import fast_closed_loop  # noqa: E402
 from motorde.experiments.schema import resolve  # noqa: E402
 VARIANT = {"name": "current-to-rand/1", "F": 0.5, "K": 0.4}
 BASE_SEED = 2017
 SEED = 0  # a run that does not diverge with the defaults, so it covers all 590 windows
+TARGET_S = 0.1  # issue 15: one Exp 1 run on one core (issue 6 asked for 0.5 s)
 
 _COMPILE_PROBE = r"""
 import json, time
@@ -59,15 +65,22 @@ def _cfg(engine: str, **sections) -> dict:
     return cfg
 
 
-def _timed_runs(cfg: dict, repeats: int, seed: int = SEED) -> dict:
-    times, cpu, rows = [], [], []
-    for _ in range(repeats):
-        c0, t0 = time.process_time(), time.perf_counter()
-        res = dm.closed_loop(cfg, "mde", VARIANT, seed, BASE_SEED)
-        times.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-        rows.append(res.row)
+def _run_baseline(cfg: dict, algorithm: str, variant: dict, seed: int, base_seed: int):
+    return fast_closed_loop(cfg, algorithm, variant, seed, base_seed, baseline=True)
+
+
+def _one(run, cfg: dict, seed: int, times: list, cpu: list, rows: list):
+    c0, t0 = time.process_time(), time.perf_counter()
+    res = run(cfg, "mde", VARIANT, seed, BASE_SEED)
+    times.append(time.perf_counter() - t0)
+    cpu.append(time.process_time() - c0)
+    rows.append(res.row)
+    return res
+
+
+def _figures(times: list, cpu: list, rows: list, res) -> dict:
     t = np.asarray(times)
+    repeats = len(times)
     n_eval = rows[-1]["n_evaluations"]
     n_windows = int(np.isfinite(res.arrays["window_J1"]).sum())
     # CPU time as well as wall time: the machine is shared, and CPU time is what other
@@ -77,6 +90,25 @@ def _timed_runs(cfg: dict, repeats: int, seed: int = SEED) -> dict:
             "repeats": repeats, "n_evaluations": int(n_eval), "n_windows": n_windows,
             "evals_per_s": float(n_eval / np.median(t)), "us_per_eval": float(1e6 * np.median(t) / n_eval),
             "diverged": bool(rows[-1]["diverged"]), "mean_abs_error": float(rows[-1]["mean_abs_error"])}
+
+
+def _timed_runs(cfg: dict, repeats: int, seed: int = SEED, run=dm.closed_loop) -> dict:
+    times, cpu, rows = [], [], []
+    for _ in range(repeats):
+        res = _one(run, cfg, seed, times, cpu, rows)
+    return _figures(times, cpu, rows, res)
+
+
+def _side_by_side(cfg: dict, repeats: int) -> tuple[dict, dict, bool]:
+    """Baseline and simd engine alternately, ``repeats`` times each; -> (baseline, simd, identical)."""
+    acc = {"baseline": ([], [], []), "simd": ([], [], [])}
+    last = {}
+    for _ in range(repeats):
+        for name, run in (("baseline", _run_baseline), ("simd", dm.closed_loop)):
+            last[name] = _one(run, cfg, SEED, *acc[name])
+    same = all(np.array_equal(last["baseline"].arrays[k], last["simd"].arrays[k], equal_nan=True)
+               for k in last["baseline"].arrays)
+    return _figures(*acc["baseline"], last["baseline"]), _figures(*acc["simd"], last["simd"]), same
 
 
 def _compile_times() -> dict:
@@ -112,8 +144,11 @@ def main(argv: list[str] | None = None) -> dict:
     load0 = list(os.getloadavg())  # the machine is shared: record how busy it was
     # warm-up: compile (or load from cache) before anything is timed
     dm.closed_loop(_cfg("numba", plant={"t_final": 0.1}), "mde", VARIANT, 0, 1)
+    _run_baseline(_cfg("numba", plant={"t_final": 0.1}), "mde", VARIANT, 0, 1)
 
-    fast = _timed_runs(_cfg("numba"), args.repeats)
+    base, fast, identical = _side_by_side(_cfg("numba"), args.repeats)
+    simd_ratio = base["median_s"] / fast["median_s"]
+    simd_cpu_ratio = base["cpu_median_s"] / fast["cpu_median_s"]
     if args.quick:
         short = _timed_runs(_cfg("numpy", plant={"t_final": 0.6}), 1)
         scale = fast["n_evaluations"] / short["n_evaluations"]
@@ -132,16 +167,18 @@ def main(argv: list[str] | None = None) -> dict:
           f"run {SEED} of base seed {BASE_SEED}")
     print(f"{'engine':<8}{'median s':>10}{'min s':>9}{'max s':>9}{'cpu s':>9}{'reps':>6}{'evals':>9}"
           f"{'evals/s':>12}{'us/eval':>9}")
-    for name, r in (("numba", fast), ("numpy", ref)):
+    for name, r in (("simd", fast), ("baseline", base), ("numpy", ref)):
         print(f"{name:<8}{r['median_s']:>10.3f}{r['min_s']:>9.3f}{r['max_s']:>9.3f}{r['cpu_median_s']:>9.3f}"
               f"{r['repeats']:>6}{r['n_evaluations']:>9}{r['evals_per_s']:>12.0f}{r['us_per_eval']:>9.3f}")
     print(f"numpy: {ref['note']}")
-    print(f"speed-up numpy/numba: x{ratio:.1f} wall, x{cpu_ratio:.1f} cpu")
+    print(f"speed-up baseline/simd: x{simd_ratio:.2f} wall, x{simd_cpu_ratio:.2f} cpu (target x3.5); "
+          f"identical results: {identical}")
+    print(f"speed-up numpy/simd: x{ratio:.1f} wall, x{cpu_ratio:.1f} cpu")
     # one core: the kernel is single-threaded, so its CPU time is its one-core time; wall time
     # is also shown because it is what a user waits for, but other processes inflate it
-    print(f"target numba median <= 0.5 s on one core: cpu {fast['cpu_median_s']:.3f} s "
-          f"{'met' if fast['cpu_median_s'] <= 0.5 else 'NOT met'}; wall {fast['median_s']:.3f} s "
-          f"{'met' if fast['median_s'] <= 0.5 else 'NOT met'} (load average at start {load0[0]:.2f} "
+    print(f"target simd median <= {TARGET_S} s on one core: cpu {fast['cpu_median_s']:.3f} s "
+          f"{'met' if fast['cpu_median_s'] <= TARGET_S else 'NOT met'}; wall {fast['median_s']:.3f} s "
+          f"{'met' if fast['median_s'] <= TARGET_S else 'NOT met'} (load average at start {load0[0]:.2f} "
           f"on {os.cpu_count()} cpus)")
     same = fast["mean_abs_error"] == ref["mean_abs_error"] if not args.quick else None
     if same is not None:
@@ -150,8 +187,10 @@ def main(argv: list[str] | None = None) -> dict:
 
     figures = {"config": {"variant": VARIANT, "seed": SEED, "base_seed": BASE_SEED, "t_final": 3.0,
                           "NP": 25, "G_max": 50, "dw": 0.05},
-               "numba": fast, "numpy": ref, "speedup": ratio, "speedup_cpu": cpu_ratio, "target_s": 0.5,
-               "target_met_cpu": fast["cpu_median_s"] <= 0.5, "target_met_wall": fast["median_s"] <= 0.5}
+               "numba": fast, "baseline": base, "numpy": ref, "speedup": ratio, "speedup_cpu": cpu_ratio,
+               "speedup_vs_baseline": simd_ratio, "speedup_vs_baseline_cpu": simd_cpu_ratio,
+               "identical_to_baseline": identical, "target_s": TARGET_S,
+               "target_met_cpu": fast["cpu_median_s"] <= TARGET_S, "target_met_wall": fast["median_s"] <= TARGET_S}
     if not args.no_compile:
         comp = _compile_times()
         print("\nJIT (fresh interpreter, t_f = 0.1 s probe run)")
