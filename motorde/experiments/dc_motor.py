@@ -19,11 +19,11 @@ from motorde.controllers.inverse_dynamics import (ACCELERATION_ESTIMATES, KD, KP
 from motorde.controllers.parameter_filter import FILTER_INITS, FILTER_KINDS, eq28_filter, filter_state
 from motorde.core.errors import ConfigError
 from motorde.core.problem import VIOLATION_MEASURES
+from motorde.core.schema import Field
 from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
 from motorde.experiments.dc_options import CONSTRAINT_U, CONSTRAINT_U_OVER, DECISION_SETS, SEED_PREVIOUS, TIMINGS
 from motorde.experiments.dc_result import ClosedLoopResult, summarise_run
 from motorde.experiments.online import OnlineSettings, solve_window
-from motorde.experiments.schema import Field
 from motorde.optimisers.de_variants import BOUNDS_HANDLING, CTR_BIN_BASES, VARIANTS
 from motorde.optimisers.decision import DECISION_RULES, RANKINGS
 from motorde.optimisers.mde import DESettings, mde_optimise

@@ -19,7 +19,7 @@ kernel                     role
 Why the two differ, and by how much: the arithmetic of ``simulate_population`` is that of
 ``simulate_kernel`` operation for operation (same order, so the same rounding), except that
 cos and sin of theta_R come from :func:`sincos_wrapped` instead of libm. theta_R is wrapped to
-[-pi/4, pi/4] by eq. (22) itself, where the Taylor series used (to x^16 / x^17, remainder
+[-pi/4, pi/4] by CVT eq. (22) itself, where the Taylor series used (to x^16 / x^17, remainder
 < 3e-18) is within a few units in the last place of libm; the objectives then agree to ~1e-13
 relative (``tests/plants/test_cvt_kernels.py``), five orders of magnitude inside the 0.1 %
 budget against the Radau reference.
@@ -56,7 +56,7 @@ def sincos_wrapped(x):
 
 @njit(cache=True)
 def _theta_R(x1, t):
-    """Eq. (22): theta_R = 1/2 arctan(tan(2 x1 t - pi/2)), wrapped with the real part only."""
+    """CVT eq. (22): theta_R = 1/2 arctan(tan(2 x1 t - pi/2)), wrapped with the real part only."""
     a = 2.0 * x1 * t - 0.5 * np.pi
     k = np.floor(a.real / np.pi + 0.5)
     return 0.5 * (a - np.pi * k)
@@ -64,7 +64,7 @@ def _theta_R(x1, t):
 
 @njit(cache=True)
 def _f1(x1, x3, x4, t, p1, p2, J1, J2, c):
-    """Rotor acceleration, eq. (16) (eta from eq. 8 as in eq. 5; eta = 1 when mu = 0)."""
+    """Rotor acceleration, CVT eq. (16) (eta from CVT eq. 8 as in CVT eq. 5; eta = 1 when mu = 0)."""
     b1, b2, Tm, TL, mu = c[0], c[1], c[2], c[3], c[8]
     th = _theta_R(x1, t)
     cs, sn = np.cos(th), np.sin(th)
@@ -80,7 +80,7 @@ def _f1(x1, x3, x4, t, p1, p2, J1, J2, c):
 
 @njit(cache=True)
 def _L1(x1, x3, t, p1, p2):
-    """Phi1 integrand, eq. (15): (1/p1)(p1 p2 + x3 cos)/(p1 p2 / 2 + x3 cos)."""
+    """Phi1 integrand, CVT eq. (15): (1/p1)(p1 p2 + x3 cos)/(p1 p2 / 2 + x3 cos)."""
     cs = np.cos(_theta_R(x1, t))
     r2 = p1 * p2
     return (r2 + x3 * cs) / (0.5 * r2 + x3 * cs) / p1
@@ -88,7 +88,7 @@ def _L1(x1, x3, t, p1, p2):
 
 @njit(cache=True)
 def inertias(p, rho, r_c, r_s):
-    """J1 (CVT eq. 18) and J2 (eq. 19) of one design p (6,)."""
+    """J1 (CVT eq. 18) and J2 (CVT eq. 19) of one design p (6,)."""
     p1, p2, p3, p4 = p[0], p[1], p[2], p[3]
     J1 = rho * np.pi * p2**4 * (p1 + 2.0) ** 2 * p1 * p1 * p3 / 32.0
     J2 = rho * p3 / 4.0 * (3.0 * np.pi * r_c**4 - 32.0 / 3.0 * (p4 + p1 * p2) ** 4 - np.pi * r_s**4)

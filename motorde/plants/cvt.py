@@ -1,10 +1,10 @@
-"""Pinion-rack CVT with PI offset control: eqs. (16)-(22) of Portilla-Flores et al. (2007).
+"""Pinion-rack CVT with PI offset control: CVT eqs. (16)-(22) of Portilla-Flores et al. (2007).
 
 State (paper's x, plus the PI integral and the two objective integrands):
   x1 = theta_dot (rotor speed, rad/s), x2 = i (motor current, A), x3 = e (offset, m),
   x4 = e_dot (m/s), z = int_0^t (x_ref - x1) dt, I1 = int L1 dt, I2 = int u^2 dt.
 
-Design p = [N, m, h, e_max, Kp, KI] = [p1..p6] (eq. 14), r = p1 p2 / 2 (eq. 13).
+Design p = [N, m, h, e_max, Kp, KI] = [p1..p6] (CVT eq. 14), r = p1 p2 / 2 (CVT eq. 13).
 
 Numerical scheme (docs/reproduction-cvt.md, "integrator"): the offset drive (x2, x4, x3) is
 *linear with constant coefficients* (none of R, L, n Kb/d, M + J_eq/d^2 depends on p) and
@@ -15,7 +15,7 @@ use Heun's predictor-corrector.  The whole step is second order and unconditiona
 in the stiff mode, so h = 1 ms is enough for 0.1 % on Phi1 and Phi2 (tests/test_cvt_plant.py).
 
 The kernel is written type-generically so that numba compiles a complex128 version too:
-running it with p + i eps e_j gives the forward sensitivities of eqs. (28)-(29)
+running it with p + i eps e_j gives the forward sensitivities of CVT eqs. (28)-(29)
 (complex-step: f_x s + f_p evaluated exactly); theta_R's wrap uses the real part only, which
 is precisely the "plain" sensitivity equation that ignores the jump terms (reading note 5).
 """
@@ -65,10 +65,10 @@ class CVTParams:
     r_c: float = 0.25
     r_s: float = 0.02
     J_eq: float = 1.0e-5
-    mu: float = 0.0            # eq. (8) friction; 0 gives eta = 1, i.e. eq. (16) literally
-    phi2_half: bool = False    # True: Phi2 = 1/2 int u^2 (eq. 11); False: int u^2 (eq. 15)
-    # reading note 3: "design" uses r = p1 p2 / 2 in A and eq. (16) as printed; "fixed" uses
-    # the listed r = 0.0254 m there (Phi1's integrand keeps p1 p2 as eq. 15 prints it)
+    mu: float = 0.0            # CVT eq. (8) friction; 0 gives eta = 1, i.e. CVT eq. (16) literally
+    phi2_half: bool = False    # True: Phi2 = 1/2 int u^2 (CVT eq. 11); False: int u^2 (CVT eq. 15)
+    # reading note 3: "design" uses r = p1 p2 / 2 in A and CVT eq. (16) as printed; "fixed" uses
+    # the listed r = 0.0254 m there (Phi1's integrand keeps p1 p2 as CVT eq. 15 prints it)
     r_dynamics: str = "design"
     r_fixed: float = 0.0254
     # --- numerics ---
@@ -80,7 +80,7 @@ class CVTParams:
 
     @property
     def d(self) -> float:
-        """Lead-screw function d = r_p tan(lambda_s), eq. (21)."""
+        """Lead-screw function d = r_p tan(lambda_s), CVT eq. (21)."""
         return self.r_p * math.tan(math.radians(self.lambda_s_deg))
 
     def with_(self, **kw) -> "CVTParams":
@@ -166,10 +166,10 @@ def simulate(X: np.ndarray, P: CVTParams, kernel: str | None = None) -> np.ndarr
 
 
 def sensitivities(X: np.ndarray, P: CVTParams, eps: float = 1e-30) -> np.ndarray:
-    """dPhi/dp (N, 2, 6) from the forward sensitivity equations (28)-(29), by complex step.
+    """dPhi/dp (N, 2, 6) from the forward sensitivity equations, CVT eqs. (28)-(29), by complex step.
 
     Each column j integrates x and dx/dp_j together (the complex part of the state is
-    eps dx/dp_j); jump terms of theta_R are ignored, as in the plain equations (29).
+    eps dx/dp_j); jump terms of theta_R are ignored, as in the plain CVT eq. (29).
     """
     X = np.atleast_2d(np.asarray(X, float))
     N = X.shape[0]
@@ -184,7 +184,7 @@ def sensitivities(X: np.ndarray, P: CVTParams, eps: float = 1e-30) -> np.ndarray
 # Reference right-hand side (plain numpy, one design) for solve_ivp cross-checks.
 
 def rhs(t: float, x: np.ndarray, p: np.ndarray, P: CVTParams) -> np.ndarray:
-    """dx/dt of x = [x1, x2, x3, x4, z, I1, I2] (7,) for one design p (6,), eqs. (16)-(22)."""
+    """dx/dt of x = [x1, x2, x3, x4, z, I1, I2] (7,) for one design p (6,), CVT eqs. (16)-(22)."""
     x1, x2, x3, x4, z = x[:5]
     p1, p2, p5, p6 = p[0], p[1], p[4], p[5]
     J1, J2 = inertias(np.asarray(p, float), P.rho, P.r_c, P.r_s)

@@ -14,7 +14,7 @@ import pytest
 
 from motorde.experiments import dc_motor as dm
 from motorde.experiments.dc_motor_fast import ENCODED_IN_PYTHON, KERNEL_CODED, VARIANT_CODED, encode_options
-from motorde.experiments.schema import Field, resolve
+from motorde.core.schema import Field, resolve
 from motorde.kernels import dc_kernels as K
 from motorde.optimisers import de_variants as dv
 

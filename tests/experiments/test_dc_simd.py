@@ -9,7 +9,7 @@ import pytest
 
 from motorde.experiments import dc_motor as dm
 from motorde.experiments.dc_motor_fast import fast_closed_loop
-from motorde.experiments.schema import resolve
+from motorde.core.schema import resolve
 from motorde.kernels import dc_kernels as K
 
 LOWER = np.array([0.0, 0.0, 0.0, 0.0, 0.0, -150.0])

@@ -33,7 +33,7 @@ before = signatures()
 
 from motorde.experiments import dc_motor as dm
 from motorde.experiments.config import resolve_config
-from motorde.experiments.schema import resolve
+from motorde.core.schema import resolve
 cfg = resolve(dm.SCHEMA, {"plant": {"t_final": 0.1}})
 cfg["optimiser"]["engine"] = "numba"
 dm.closed_loop(cfg, "mde", {"name": "current-to-rand/1", "F": 0.5, "K": 0.4}, 0, 1)
