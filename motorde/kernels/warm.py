@@ -62,8 +62,8 @@ def warm_moo() -> None:
 
 
 def warm_cvt() -> None:
-    """CVT: the population kernel (float), the sequential one (float, small batches, and
-    complex128, the complex-step sensitivities) and the scalar helpers of ``plants.cvt.rhs``."""
+    """CVT: the population kernel (float) and the sequential one (float, small batches, and
+    complex128, the complex-step sensitivities)."""
     from motorde.kernels import cvt_kernels as C
 
     c = np.zeros(11)
@@ -74,10 +74,6 @@ def warm_cvt() -> None:
     C.simulate_kernel(X, c, np.zeros(4), E, G1, G2, 1e-3, 2, np.empty((2, 2)))
     Z = X.astype(np.complex128)
     C.simulate_kernel(Z, c, np.zeros(4), E, G1, G2, 1e-3, 2, np.empty((2, 2), np.complex128))
-    C._theta_R(1.0, 0.1)
-    C._f1(1.0, 0.0, 0.0, 0.1, 30.0, 0.002, 1e-5, 1.0, c)
-    C._L1(1.0, 0.0, 0.1, 30.0, 0.002)
-    C.inertias(X[0], 1000.0, 0.2, 0.05)
 
 
 WARMERS = {"dc": warm_dc, "moo": warm_moo, "cvt": warm_cvt}

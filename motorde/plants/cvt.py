@@ -28,7 +28,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.linalg import expm
 
-from motorde.kernels.cvt_kernels import LANES, _f1, _L1, _theta_R, inertias, simulate_kernel, simulate_population
+from motorde.kernels.cvt_kernels import LANES, simulate_kernel, simulate_population
 
 N_VAR = 6
 
@@ -183,22 +183,48 @@ def sensitivities(X: np.ndarray, P: CVTParams, eps: float = 1e-30) -> np.ndarray
 # ---------------------------------------------------------------------------------------
 # Reference right-hand side (plain numpy, one design) for solve_ivp cross-checks.
 
+def rhs_function(p: np.ndarray, P: CVTParams):
+    """f(t, x) -> dx/dt (7,) of x = [x1, x2, x3, x4, z, I1, I2] for one design p (6,), CVT eqs.
+    (16)-(22), in plain Python floats: everything that depends only on p and P is computed once
+    here, so that the stiff reference solver's many calls stay cheap (no compiled-kernel call
+    per evaluation). Same operations as ``cvt_kernels._f1`` / ``_L1``.
+    """
+    p1, p2, p3, p4, p5, p6 = (float(v) for v in p)
+    J1 = P.rho * math.pi * p2**4 * (p1 + 2.0) ** 2 * p1 * p1 * p3 / 32.0                        # CVT eq. 18
+    J2 = P.rho * p3 / 4.0 * (3.0 * math.pi * P.r_c**4 - 32.0 / 3.0 * (p4 + p1 * p2) ** 4 - math.pi * P.r_s**4)
+    c = _consts(P)
+    b1, b2, Tm, TL, x_ref, mu, q2, r_fixed = (float(c[i]) for i in (0, 1, 2, 3, 4, 8, 9, 10))
+    r2 = 2.0 * r_fixed + 0.0 * p1 if r_fixed > 0.0 else p1 * p2   # 2 r in the dynamics (reading note 3)
+    rL = p1 * p2
+    d = P.d
+    Q = (P.T_m / P.r_p) * math.tan(math.radians(P.phi_deg))
+    kb, kf = P.n * P.K_b / d, P.n * P.K_f / d
+    cdamp = P.b_l + P.b_c / (P.r_p * d)
+    m = P.M + P.J_eq / d**2
+    pi_mu = math.pi * mu
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        x1, x2, x3, x4, z = float(x[0]), float(x[1]), float(x[2]), float(x[3]), float(x[4])
+        u = -p5 * (x_ref - x1) - p6 * z
+        a = 2.0 * x1 * t - 0.5 * math.pi
+        th = 0.5 * (a - math.pi * math.floor(a / math.pi + 0.5))     # CVT eq. 22
+        cs, sn = math.cos(th), math.sin(th)
+        A = 1.0 + 2.0 * x3 / r2 * cs
+        eta = 1.0 - pi_mu / p1 * (1.0 + 1.0 / A)
+        num = (A * eta * Tm + J1 * eta * A * (2.0 * x3 / r2) * sn * x1 * x1 - TL
+               - (b2 + b1 * eta * A * A + J1 * eta * A * (2.0 * x4 / r2) * cs) * x1)
+        dx1 = num / (J2 + J1 * eta * A * A)                                # CVT eq. 16
+        dx2 = (u - kb * x4 - P.R_m * x2) / P.L
+        dx4 = (kf * x2 - cdamp * x4 - Q * cs) / m
+        L1 = (rL + x3 * cs) / (0.5 * rL + x3 * cs) / p1                    # CVT eq. 15
+        return np.array([dx1, dx2, x4, dx4, x_ref - x1, L1, q2 * u * u])
+
+    return f
+
+
 def rhs(t: float, x: np.ndarray, p: np.ndarray, P: CVTParams) -> np.ndarray:
     """dx/dt of x = [x1, x2, x3, x4, z, I1, I2] (7,) for one design p (6,), CVT eqs. (16)-(22)."""
-    x1, x2, x3, x4, z = x[:5]
-    p1, p2, p5, p6 = p[0], p[1], p[4], p[5]
-    J1, J2 = inertias(np.asarray(p, float), P.rho, P.r_c, P.r_s)
-    c = _consts(P)
-    d = P.d
-    u = -p5 * (P.x_ref - x1) - p6 * z
-    th = float(_theta_R(x1, t))
-    Q = (P.T_m / P.r_p) * math.tan(math.radians(P.phi_deg))
-    dx1 = float(_f1(x1, x3, x4, t, p1, p2, J1, J2, c))
-    dx2 = (u - (P.n * P.K_b / d) * x4 - P.R_m * x2) / P.L
-    dx4 = ((P.n * P.K_f / d) * x2 - (P.b_l + P.b_c / (P.r_p * d)) * x4 - Q * math.cos(th)) / (P.M + P.J_eq / d**2)
-    L1 = float(_L1(x1, x3, t, p1, p2))
-    q2 = 0.5 if P.phi2_half else 1.0
-    return np.array([dx1, dx2, x4, dx4, P.x_ref - x1, L1, q2 * u * u])
+    return rhs_function(p, P)(t, x)
 
 
 def reference(p: np.ndarray, P: CVTParams, method: str = "Radau", rtol: float = 1e-10,
@@ -214,19 +240,21 @@ def reference(p: np.ndarray, P: CVTParams, method: str = "Radau", rtol: float = 
     p = np.asarray(p, float)
     x = np.array([*P.x0[:1], P.x0[1], P.x0[2], P.x0[3], 0.0, 0.0, 0.0], float)
 
-    def ev(t, x, *_):
+    f = rhs_function(p, P)
+
+    def ev(t, x):
         return math.cos(2.0 * x[0] * t - 0.5 * math.pi)
 
     ev.terminal = True
     t = 0.0
     while t < P.t_final - 1e-12:
-        sol = solve_ivp(rhs, (t, P.t_final), x, method=method, rtol=rtol, atol=atol, args=(p, P),
-                        events=ev, max_step=max_step)
+        sol = solve_ivp(f, (t, P.t_final), x, method=method, rtol=rtol, atol=atol, events=ev,
+                        max_step=max_step)
         if not sol.success:
             raise RuntimeError(sol.message)
         t, x = sol.t[-1], sol.y[:, -1].copy()
         if sol.status == 1:  # stepped onto an event: nudge past it so it is not found again
             dt = 1e-9
-            x = x + dt * rhs(t + dt, x, p, P)
+            x = x + dt * f(t + dt, x)
             t += dt
     return x[5:7]

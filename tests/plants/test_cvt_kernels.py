@@ -51,3 +51,22 @@ def test_population_kernel_flags_the_same_designs_as_nan():
 def test_unknown_kernel_is_refused():
     with pytest.raises(ValueError, match="kernel"):
         simulate(LOWER[None, :], P, kernel="simd")
+
+
+def test_reference_right_hand_side_equals_the_kernel_equations():
+    # plants.cvt.rhs_function (plain floats, for solve_ivp) against the kernels' CVT eqs. 15-22
+    from motorde.kernels.cvt_kernels import _f1, _L1, _theta_R, inertias
+    from motorde.plants.cvt import _consts, rhs_function
+
+    r = np.random.default_rng(2)
+    for p in LOWER + r.random((5, 6)) * (UPPER - LOWER):
+        f = rhs_function(p, P)
+        J1, J2 = inertias(p, P.rho, P.r_c, P.r_s)
+        for _ in range(20):
+            t = r.uniform(0, 10)
+            x = np.array([r.uniform(2, 8), r.normal(), r.uniform(0, 0.02), r.normal(0, 0.01), r.normal(), 0, 0])
+            d = f(t, x)
+            assert d[0] == pytest.approx(_f1(x[0], x[2], x[3], t, p[0], p[1], J1, J2, _consts(P)), rel=1e-13)
+            assert d[5] == pytest.approx(_L1(x[0], x[2], t, p[0], p[1]), rel=1e-13)
+            th = _theta_R(x[0], t)
+            assert -np.pi / 4 - 1e-12 <= th <= np.pi / 4 + 1e-12
