@@ -14,7 +14,9 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from motorde.core.errors import UserError
-from motorde_cli.errors import print_error
+from rich.markup import escape
+
+from motorde_cli.errors import one_line, print_error
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Reproduce the DC-motor on-line tuning and CVT concurrent design papers.")
@@ -32,7 +34,8 @@ def _terminate(signum, frame) -> None:
 
 @app.command()
 def run(
-    config: Path = typer.Argument(..., help="Experiment config (YAML)."),
+    # readable=False: the loader reports an unreadable file in one line (typer's check is a usage box)
+    config: Path = typer.Argument(..., help="Experiment config (YAML).", readable=False),
     out: Optional[str] = typer.Option(None, "--out", help="Results directory (default: the config's out, results/)."),
     seeds: Optional[int] = typer.Option(None, "--seeds", help="Number of seeds (runs 0..N-1)."),
     variant: Optional[List[str]] = typer.Option(None, "--variant", help="Only this variant (repeatable)."),
@@ -45,6 +48,8 @@ def run(
                                                 "configs/readings/ or a path (repeatable, applied in order)."),
     set_: Optional[List[str]] = typer.Option(None, "--set", help="Override a key: dotted.key=value, value "
                                              "parsed as YAML (repeatable; applied after --reading)."),
+    dry_run: bool = typer.Option(False, "--dry-run", help="Validate and plan; print every run and whether it "
+                                 "is finished, to do or damaged; write nothing."),
 ) -> None:
     """Run every (sweep point, algorithm, variant, seed) of CONFIG, skipping finished runs.
 
@@ -53,6 +58,10 @@ def run(
     """
     from motorde.experiments.runner import BatchInterrupted, plan, run_experiment
 
+    if dry_run:
+        _dry_run(config, out=out, seeds=seeds, variant=variant, jobs=jobs, backend=backend, scheduler=scheduler,
+                 force=force, reading=reading, set_=set_)
+        return
     try:
         points = plan(config, variants=variant or None, out=out, seeds=seeds, jobs=jobs, backend=backend,
                       scheduler=scheduler, readings=reading or None, sets=set_ or None)
@@ -73,7 +82,11 @@ def run(
                                     backend=backend, scheduler=scheduler, progress=progress,
                                     readings=reading or None, sets=set_ or None)
         except UserError as exc:
+            bar.stop()
             fail(str(exc))
+        except OSError as exc:  # the runner turns write failures into UserErrors; this is the last net
+            bar.stop()
+            fail(f"{exc.filename or 'output'}: {exc.strerror or type(exc).__name__}")
         except BatchInterrupted as exc:
             r = exc.report
             bar.stop()
@@ -83,6 +96,8 @@ def run(
             raise typer.Exit(130)
         finally:
             signal.signal(signal.SIGTERM, previous)
+    for w in report.warnings:
+        console.print(f"[yellow]warning:[/] {escape(one_line(w))}", highlight=False, soft_wrap=True)
     where = report.out_dir / "runs.csv" if not report.points or len(report.points) == 1 else \
         f"{len(report.points)} sweep folders under {report.out_dir}"
     elsewhere = f" ({report.finished_elsewhere} by another process)" if report.finished_elsewhere else ""
@@ -94,35 +109,74 @@ def run(
         console.print(f"[yellow]warning:[/] {n} run(s) diverged (see the diverged column)", soft_wrap=True)
 
 
+def _dry_run(config: Path, *, out, seeds, variant, jobs, backend, scheduler, force, reading, set_) -> None:
+    """`motorde run --dry-run`: one line per run on stdout (status, folder/run id), a summary on stderr."""
+    from collections import Counter
+
+    from motorde.experiments.runner import dry_run as plan_dry
+
+    try:
+        rows = plan_dry(config, variants=variant or None, force=force, out=out, seeds=seeds, jobs=jobs,
+                        backend=backend, scheduler=scheduler, readings=reading or None,
+                        sets=set_ or None)
+    except UserError as exc:
+        fail(str(exc))
+    stdout = Console(soft_wrap=True, highlight=False, markup=False)
+    for exp_dir, spec, status in rows:
+        stdout.print(one_line(f"{status.split(':')[0]:8} {exp_dir / 'runs' / spec.run_id}"
+                              + (f"  ({status.split(': ', 1)[1]})" if status.startswith("damaged") else "")))
+    counts = Counter(status.split(":")[0] for _, _, status in rows)
+    summary = ", ".join(f"{n} {k}" for k, n in sorted(counts.items())) or "no runs"
+    console.print(f"dry run: {len(rows)} run(s): {summary}; nothing written", highlight=False, markup=False,
+                  soft_wrap=True)
+
+
+def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None) -> str:
+    """The ok line for one config; UserError when it is invalid."""
+    from motorde.experiments.cvt_calibration import is_calibration_config, resolve_calibration_config
+    from motorde.experiments.overrides import load_reading, load_with_base
+    from motorde.experiments.runner import plan
+
+    raw = load_with_base(path)
+    if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
+        resolve_calibration_config(raw)
+        return f"{path}: ok (cvt calibration)"
+    if isinstance(raw, dict) and "reading" in raw:
+        # an overlay is not a config: it must compose with every shipped config of its family
+        name, values = load_reading(str(path))
+        family = raw["reading"]["family"]
+        targets = [c for c in sorted(path.resolve().parent.parent.glob("*.yaml"))
+                   if (load_with_base(c) or {}).get("family") == family]
+        for target in targets:
+            plan(target, readings=[str(path)])
+        return f"{path}: ok (reading overlay '{name}', composes with {len(targets)} {family} config(s))"
+    points = plan(path, readings=reading, sets=set_)
+    n = sum(len(specs) for _, specs in points)
+    family = points[0][0].cfg["family"]
+    grid = f", {len(points)} sweep points" if len(points) > 1 or points[0][0].labels else ""
+    return f"{path}: ok ({family}, {n} runs{grid})"
+
+
 @app.command()
 def validate(
-    configs: List[Path] = typer.Argument(..., help="Config files to check."),
+    configs: List[Path] = typer.Argument(..., help="Config files to check.", readable=False),
     reading: Optional[List[str]] = typer.Option(None, "--reading", help="Reading overlay applied to each config."),
     set_: Optional[List[str]] = typer.Option(None, "--set", help="dotted.key=value applied to each config."),
 ) -> None:
     """Check configs without running or writing anything; one line per error, exit 2 if any fails."""
-    from motorde.experiments.runner import plan
-
-    from motorde.experiments.cvt_calibration import is_calibration_config, resolve_calibration_config
-    from motorde.experiments.overrides import load_with_base
-
     failed = False
     for path in configs:
         try:
-            raw = load_with_base(path)
-            if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
-                resolve_calibration_config(raw)
-                console.print(f"{path}: ok (cvt calibration)", highlight=False, markup=False, soft_wrap=True)
-                continue
-            points = plan(path, readings=reading or None, sets=set_ or None)
+            line = _validate_one(path, reading or None, set_ or None)
         except UserError as exc:
             print_error(console, f"{path}: {exc}")
             failed = True
             continue
-        n = sum(len(specs) for _, specs in points)
-        family = points[0][0].cfg["family"]
-        grid = f", {len(points)} sweep points" if len(points) > 1 or points[0][0].labels else ""
-        console.print(f"{path}: ok ({family}, {n} runs{grid})", highlight=False, markup=False, soft_wrap=True)
+        except (RecursionError, MemoryError, OverflowError) as exc:  # a limit missed: still one line per file
+            print_error(console, f"{path}: internal error while checking ({type(exc).__name__}); please report it")
+            failed = True
+            continue
+        console.print(line, highlight=False, markup=False, soft_wrap=True)
     if failed:
         raise typer.Exit(2)
 
@@ -150,6 +204,10 @@ app.command()(stats)
 
 from motorde_cli.calibrate_cmd import calibrate  # noqa: E402
 app.command()(calibrate)
+
+
+from motorde_cli.doctor_cmd import doctor  # noqa: E402
+app.command()(doctor)
 
 
 def main() -> None:  # pragma: no cover - console entry
