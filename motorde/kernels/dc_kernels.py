@@ -13,7 +13,8 @@ kernel                     numpy reference
 ``evaluate_window``        ``DCWindowProblem.evaluate`` + ``core.problem.violation``
 ``window_problem``         ``WindowData`` + ``ControlContext`` of ``dc_motor.closed_loop``
 ``evaluate_rows``          ``core.problem.evaluate_population`` on a ``DCWindowProblem``
-``distinct_indices``       ``de_variants.distinct_indices``
+``distinct_indices``       ``de_variants.distinct_indices`` (``distinct_indices_pcg``: branch-free)
+``evaluate_window_into``   ``evaluate_window``, J1/J2 optionally by ``window_objectives_simd``
 ``binomial_mask``          ``de_variants.binomial_mask``
 ``exponential_mask``       ``de_variants.exponential_mask``
 ``mutate``                 the five mutations of ``de_variants`` (9 variants = mutation x crossover)
@@ -36,10 +37,17 @@ kernel                     numpy reference
 
 The config reaches ``run_closed_loop`` as option codes (``experiments.dc_motor_fast``).
 
-Randomness: the kernels take the run's ``numpy.random.Generator`` itself (numba >= 0.56 types
-Generator objects) and draw from it in exactly the order and shape the numpy reference does, so
-the random stream is the same number for number; only floating-point summation order differs
-(see ``evaluate_window``).
+Randomness: the kernels draw in exactly the order and shape the numpy reference does, so the
+random stream is the same number for number; only floating-point summation order differs (see
+``evaluate_window``). They take either the run's ``numpy.random.Generator`` itself (numba >= 0.56
+types Generator objects; today's engine, kept as the benchmark baseline) or a copy of its PCG64
+state, on which ``draw_double`` / ``draw_index`` / ``draw_distinct`` compute numpy's numbers
+inline (``pcg_state``, ``set_pcg_state``; tests/experiments/test_pcg_stream.py).
+
+Speed without changing a float (issue 15, docs/performance.md): ``distinct_indices_pcg`` selects
+the distinct indices branch-free on packed integer keys, and ``window_objectives_simd`` evaluates
+J1/J2 for LANES candidates in lockstep (structure of arrays, vectorised), both with the
+reference's operations in the reference's order per candidate (tests/experiments/test_dc_simd.py).
 
 All of this module's compiled code lives in this one file on purpose: numba's on-disk cache
 (``cache=True``) only checks the timestamp of the file a function is defined in, so a kernel
