@@ -238,12 +238,16 @@ class Experiment:
 
 
 def _read_runs(exp_dir: Path, warnings: list[str]) -> tuple[pd.DataFrame | None, str]:
-    from motorde.experiments.store import read_runs_csv
+    from motorde.experiments.store import COMMON_COLUMNS, REQUIRED_CSV_COLUMNS, read_runs_csv
 
     csv = exp_dir / "runs.csv"
     partial = None
     if csv.exists():
-        partial, problem = read_runs_csv(csv)
+        # Beside per-run files the csv is the store's own and must carry its run keys (a header
+        # without them was edited, and the json files are read instead); a table alone, made
+        # elsewhere, needs only the identity columns the statistics group by.
+        store = any((exp_dir / "runs").glob("*.json"))
+        partial, problem = read_runs_csv(csv, required=REQUIRED_CSV_COLUMNS if store else COMMON_COLUMNS)
         if problem is None:
             return pd.read_csv(csv), "runs.csv"  # parsed as before, so report numbers stay as they were
         warnings.append(f"{exp_dir.name}: runs.csv {problem}; reading runs/*.json instead")

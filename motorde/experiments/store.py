@@ -355,7 +355,7 @@ _EXACT_FLOATS = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precis
 REQUIRED_CSV_COLUMNS = COMMON_COLUMNS + ["run_key"]
 
 
-def read_runs_csv(path: Path) -> tuple[pd.DataFrame | None, str | None]:
+def read_runs_csv(path: Path, required: list[str] = REQUIRED_CSV_COLUMNS) -> tuple[pd.DataFrame | None, str | None]:
     """runs.csv as a frame of its whole rows, and what is wrong with the file (None if nothing).
 
     runs.csv is always written whole (atomic replace), ending with a newline and one header of the
@@ -377,7 +377,7 @@ def read_runs_csv(path: Path) -> tuple[pd.DataFrame | None, str | None]:
         problems.append("cut short (no final newline)")
     lines = list(csv.reader(io.StringIO(text)))
     header = lines[0]
-    missing = [c for c in REQUIRED_CSV_COLUMNS if c not in header]
+    missing = [c for c in required if c not in header]
     if missing:
         return None, f"header lacks column(s) {', '.join(missing)}"
     body = lines[1:]
