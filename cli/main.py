@@ -143,6 +143,10 @@ from motorde_cli.calibrate_cmd import calibrate  # noqa: E402
 app.command()(calibrate)
 
 
+from motorde_cli.readings_cmd import readings  # noqa: E402
+app.command()(readings)
+
+
 def main() -> None:  # pragma: no cover - console entry
     app()
 

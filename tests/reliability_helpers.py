@@ -59,3 +59,26 @@ def read_runs(path: Path) -> pd.DataFrame:
 
 def result_columns(df: pd.DataFrame) -> pd.DataFrame:
     return df.drop(columns=[c for c in NON_RESULT_COLUMNS if c in df.columns]).reset_index(drop=True)
+
+
+def tiny_study(folder: Path, factors: list[str] | None = None, seeds: int = 2, followup: int = 2,
+               variants: tuple[str, ...] = ("current-to-rand/1", "rand/2/dir"), **extra) -> Path:
+    """A reading study over tiny copies of configs/exp1-4 (2 variants, t_final 0.15 s, G_max 3,
+    numpy engine) with the named factors of configs/readings/study.yaml; outputs under ``folder``."""
+    root = Path(__file__).resolve().parents[1]
+    folder.mkdir(parents=True, exist_ok=True)
+    for e in ("exp1", "exp2", "exp3", "exp4"):
+        raw = yaml.safe_load((root / "configs" / f"{e}.yaml").read_text())
+        for a in raw["algorithms"]:
+            if a["name"] == "mde":
+                a["variants"] = [v for v in a["variants"] if v["name"] in variants]
+        write_config(folder / f"{e}.yaml", raw)
+    study = yaml.safe_load((root / "configs" / "readings" / "study.yaml").read_text())
+    names = factors or ["survival", "filter_kind"]
+    study.update({"experiments": {e: f"{e}.yaml" for e in ("exp1", "exp2", "exp3", "exp4")},
+                  "set": {"plant.t_final": 0.15, "optimiser.G_max": 3, "optimiser.engine": "numpy"},
+                  "seeds": seeds, "out": str(folder / "readings"),
+                  "fit": {"reading": "paper_fit.yaml", "out": str(folder / "paper_fit"), "seeds": seeds + 1},
+                  "factors": [f for f in study["factors"] if f["name"] in names],
+                  "followup": {"factors": followup, "others": "best"}, **extra})
+    return write_config(folder / "study.yaml", study)

@@ -369,9 +369,19 @@ def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: 
     happen before anything is written. On SIGINT the finished runs are kept, every runs.csv is
     rebuilt and :class:`BatchInterrupted` is raised.
     """
+    base, points = prepare_points(config, out=out, seeds=seeds, jobs=jobs, backend=backend, scheduler=scheduler)
+    return run_points(base, points, variants=variants, force=force, progress=progress)
+
+
+def run_points(base: dict, points: list[SweepPoint], *, variants: list[str] | None = None, force: bool = False,
+               progress: Callable[[int, int, str], None] | None = None) -> BatchReport:
+    """Run the given resolved points as one batch (what :func:`run_experiment` does after
+    resolving a config). Each point runs into ``<point.cfg['out']>/<point.name>``; ``base``
+    gives the execution keys (jobs, backend, scheduler) and the report's name. Points may come
+    from different configs and families (the reading study runs Exp 1-4 of many readings in
+    one batch, so the workers never wait for a slow experiment to finish)."""
     from motorde.experiments.parallel import backend_session, check_backend, map_tasks
 
-    base, points = prepare_points(config, out=out, seeds=seeds, jobs=jobs, backend=backend, scheduler=scheduler)
     t0 = time.perf_counter()
     plans = [(p, Path(p.cfg["out"]) / p.name, expand(p.cfg, variants=variants)) for p in points]
     check_backend(base)

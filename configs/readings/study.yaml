@@ -1,0 +1,96 @@
+# The reading-robustness study of issue 12: `motorde readings configs/readings/study.yaml`
+# (or `make readings`). Every design point runs each experiment below under one reading, i.e.
+# one level of every factor. docs/readings.md explains the design, the outputs and the fit.
+study: readings
+description: "Which readings of the DC-motor paper reproduce which of its results."
+out: results/readings
+seeds: 5                       # per design point (the fitted reading runs fit.seeds)
+experiments:                   # paths relative to this file
+  exp1: ../exp1.yaml
+  exp2: ../exp2.yaml
+  exp3: ../exp3.yaml
+  exp4: ../exp4.yaml
+  # claim D1 (CVT start sensitivity): add the goal-attainment runs and the SQP reading factors
+  # (experiments: [cvt]) once they are config options (issue 11):
+  # cvt: ../cvt_goal_attainment.yaml
+set: {}                        # dotted keys put into every experiment of every point (tests use this)
+screening:
+  design: plackett_burman      # pyDOE3.pbdesign: 20 points for 16-19 factors
+followup:
+  factors: 4                   # full factorial (2^4 = 16 points) on the largest standardised effects
+  others: best                 # the remaining factors at their lower-fit-loss level
+fit:
+  reading: paper_fit.yaml      # written here (beside this file) by the study
+  out: results/paper_fit
+  report: results/paper_fit/report
+  seeds: 30
+
+# Each factor: two levels, the literal default first. `experiments` lists the experiments the
+# factor can change; the others keep their config and share their runs across points (the
+# omissions are checked by tests/experiments/test_readings_factor_scope.py). Left out: the
+# unstable levels (controller.timing: delayed, controller.acceleration: difference,
+# memory.reevaluate: false all diverge, docs/ablations/exp1_dc_options.md) and decision.rule,
+# which defines Exp 3.
+factors:
+  - name: survival
+    key: optimiser.survival
+    levels: [pareto, j1]                 # reading note 12: the Table 4 caption's J1 survival
+    experiments: [exp1, exp2, exp3]      # MDE only
+  - name: tie_rule
+    key: optimiser.tie_rule
+    levels: [coin, parent]               # DCM text vs the CVT paper's Fig. 3
+    experiments: [exp1, exp2, exp3]
+  - name: violation_measure
+    key: optimiser.violation_measure
+    levels: [magnitude, count]           # reading note 4
+  - name: filter_kind
+    key: filter.kind
+    levels: [ema, two_tap]               # reading note 8: the low-pass reading vs eq. (28) as printed
+  - name: filter_init
+    key: filter.init
+    levels: [first, zero]                # Algorithm 1 line 1: p_bar = 0
+  - name: constraint_u
+    key: window.constraint_u
+    levels: [applied, raw]               # reading note 3: u after or before the filter in g1/g2
+  - name: constraint_u_over
+    key: window.constraint_u_over
+    levels: [next, window]               # eqs. (15)-(16) "t_n in Omega"
+  - name: decision_set
+    key: decision.set
+    levels: [archive, population]        # reading notes 7/12 (only with the memory: Exp 1)
+    experiments: [exp1]
+  - name: seed_previous
+    key: memory.seed_previous
+    levels: [filtered, raw]              # reading note 8; issue 11 adds `none` (Exp 2/3 carry nothing over)
+  - name: seed_fraction
+    key: memory.seed_fraction
+    levels: [0.5, 1.0]                   # Sec. III "at most fifty percent" vs Algorithm 1 line 10 (EM u random)
+    experiments: [exp1]                  # only with the memory
+  - name: bounds_handling
+    key: optimiser.bounds_handling
+    levels: [constraint, clip]           # reading note 5
+    experiments: [exp1, exp2, exp3]
+  - name: quadrature
+    key: window.quadrature
+    levels: [rectangle, trapezoid]       # reading note 9
+  - name: u_bounds
+    levels:                              # reading note 3: the bounds are not given
+      - {controller.u_min: 0.0, controller.u_max: 36.0}
+      - {controller.u_min: -36.0, controller.u_max: 36.0}
+  - name: acceleration
+    key: controller.acceleration
+    levels: [model, plant]               # reading note 2, the stable levels only
+  - name: p1p6_sign
+    key: controller.p1p6_sign
+    levels: [derived, printed]           # reading note 2
+  - name: ranking
+    key: optimiser.ranking
+    levels: [lp, j1]                     # reading note 10: "best" by L_p or by J1
+    experiments: [exp1, exp2, exp3]
+  - name: c2r_bin_base
+    key: optimiser.current_to_rand_bin_base
+    levels: [r3, best]                   # reading note 10: eq. (26) as typeset
+    experiments: [exp1, exp2, exp3]
+  - name: clip_u
+    key: plant.clip_u
+    levels: [false, true]                # reading note 3: does the plant saturate u?

@@ -1,0 +1,361 @@
+"""Scoring a reading of the papers, and the reading-robustness study's effects (issue 12).
+
+One design point is one results folder holding Exp 1-4 (and optionally the CVT runs). Scoring
+it (:func:`score_point`) is the only place that reads its runs; everything after works on the
+table of scores (design.csv), so the study's conclusions can be recomputed from the committed
+csv alone.
+
+Scores of a point (columns of design.csv):
+
+  verdict_<claim>   the claims module's verdict (C1-C6; D1 when the point has CVT runs)
+  stat_<claim>      a continuous statistic of that claim, for the effects:
+                    C1-C4: mean over the paper's comparisons of (R+ - R-) / (R+ + R-) of the
+                           signed-rank test, +1 when Exp 1 wins every pair (Tables 6-8);
+                    C5:    (rank of rand/2/dir - rank of current-to-rand/1) / (n - 1) in Exp 1,
+                           +1 when current-to-rand/1 is best and rand/2/dir worst;
+                    C6:    fraction of NSGA-II runs exceeding the u bounds minus that of Exp 1.
+  fid_*             fidelity parts (issue 11, docs/statistics.md): median |log(ours/paper)| of
+                    mean |e| over the unflagged rows of Tables 2-5; Spearman of the variant
+                    order per table; median |log| of mean_nds; the number of C1-C6 reproduced.
+  fit_loss          what the fitted reading minimises: the mean over the cells of Tables 2 and
+                    3 (mean, std, best, worst, mean_nds; rows whose numbers are flagged as
+                    damaged left out) of |log(ours/paper)|, each capped at log(100) and a
+                    missing or diverged cell counted at the cap. Tables 4-5, 6-8, the claims
+                    and the figures are not in it: they are the hold-out.
+  exp1_within       Exp 1 variants with mean |e| within [0.8, 1.25] x Table 2.
+
+Main effect of a factor on a response: mean over the points at its +1 level minus the mean at
+its -1 level (a balanced two-level design makes this the least-squares main effect).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+import pandas as pd
+from scipy import stats as sps
+
+from motorde.analysis import claims as claims_mod
+from motorde.analysis import published
+
+DC_CLAIMS = ("C1", "C2", "C3", "C4", "C5", "C6")
+# the CVT start-sensitivity claim; the claims module of the CVT report names it
+CVT_CLAIM_IDS = {"D1": ("D1", "cvt_ga_start_sensitivity")}
+LOG_CAP = math.log(100.0)
+WITHIN = (0.8, 1.25)
+FIT_COLUMNS = ("mean", "std", "best", "worst", "mean_nds")
+DAMAGED_FLAGS = {"best_above_worst", "std_garbled", "name_missing"}  # numbers unusable or row uncertain
+N_BOOT = 100  # the A12 bootstrap CIs are not used by any claim; keep the scoring cheap
+
+
+# --- one point ----------------------------------------------------------------------------------
+
+def _abslog(ours: float, paper) -> float:
+    if not isinstance(paper, (int, float)) or paper <= 0 or not np.isfinite(ours) or ours <= 0:
+        return LOG_CAP
+    return min(abs(math.log(float(ours) / float(paper))), LOG_CAP)
+
+
+def _rank_effect(recs: list) -> float:
+    vals = [(c.test.r_plus - c.test.r_minus) / (c.test.r_plus + c.test.r_minus) for c in recs
+            if c.test is not None and np.isfinite(c.test.r_plus) and (c.test.r_plus + c.test.r_minus) > 0]
+    return float(np.mean(vals)) if vals else float("nan")
+
+
+def _c5_stat(summaries: dict) -> float:
+    ms = {v: (s.n_diverged / s.n_runs, s.mean if np.isfinite(s.mean) else np.inf)
+          for (e, a, v), s in summaries.items() if e == "exp1" and a == "mde" and s.n_runs}
+    order = sorted(ms, key=lambda v: ms[v])
+    if len(order) < 2 or "rand/2/dir" not in order or "current-to-rand/1" not in order:
+        return float("nan")
+    return (order.index("rand/2/dir") - order.index("current-to-rand/1")) / (len(order) - 1)
+
+
+def _c6_stat(experiments: dict) -> float:
+    def frac(exp, alg):
+        if exp is None or "u_violations" not in exp.runs:
+            return float("nan")
+        v = exp.select(alg)["u_violations"].fillna(0)
+        return float((v > 0).mean()) if len(v) else float("nan")
+    return frac(experiments.get("exp4"), "nsga2") - frac(experiments.get("exp1"), "mde")
+
+
+def _spearman(ours: list[float], paper: list[float]) -> float:
+    pairs = [(o, p) for o, p in zip(ours, paper) if np.isfinite(o) and isinstance(p, (int, float))]
+    if len(pairs) < 2:
+        return float("nan")
+    a, b = np.array(pairs).T
+    if np.ptp(a) == 0 or np.ptp(b) == 0:
+        return float("nan")
+    return float(sps.spearmanr(a, b).statistic)
+
+
+def fidelity_parts(summaries: dict, verdicts: dict[str, str]) -> dict[str, float]:
+    """The fidelity parts, fit loss and Exp 1 count of one point (see the module docstring)."""
+    out: dict[str, float] = {}
+    logs_mean, logs_nds, fit_cells = [], [], []
+    within = 0
+    for tname in published.PERFORMANCE_TABLES:
+        pub = published.performance_table(tname)
+        ours, paper = [], []
+        for row in pub["rows"]:
+            alg = row.get("algorithm", pub.get("algorithm", "mde"))
+            s = summaries.get((pub["experiment"], alg, row["variant"]))
+            damaged = bool(DAMAGED_FLAGS & set(row.get("flags", []) or []))
+            mean = s.mean if s is not None and s.n_runs else float("nan")
+            ours.append(mean)
+            paper.append(row["mean"])
+            if not damaged and s is not None and s.n_runs:  # rows without runs are not scored
+                logs_mean.append(_abslog(mean, row["mean"]))
+                if "mean_nds" in row:
+                    logs_nds.append(_abslog(s.mean_nds, row["mean_nds"]))
+            if tname in ("table2", "table3") and not damaged:
+                for col in FIT_COLUMNS:
+                    if col in row and row[col] is not None:
+                        val = getattr(s, col) if s is not None and s.n_runs else float("nan")
+                        fit_cells.append(_abslog(val, row[col]))
+            if tname == "table2" and np.isfinite(mean) and WITHIN[0] <= mean / row["mean"] <= WITHIN[1]:
+                within += 1
+        out[f"fid_spearman_{tname}"] = _spearman(ours, paper)
+    out["fid_log_mean"] = float(np.median(logs_mean)) if logs_mean else float("nan")
+    out["fid_log_nds"] = float(np.median(logs_nds)) if logs_nds else float("nan")
+    out["fid_claims_reproduced"] = float(sum(verdicts.get(c) == claims_mod.REPRODUCED for c in DC_CLAIMS))
+    out["fit_loss"] = float(np.mean(fit_cells)) if fit_cells else float("nan")
+    out["exp1_within"] = float(within)
+    return out
+
+
+def score_point(results_dir: Path, scratch: Path | None = None) -> dict:
+    """Verdicts, claim statistics and fidelity parts of the results folder of one reading.
+
+    ``scratch``: where the CVT report may write its tables (only when CVT runs are present).
+    """
+    from motorde.analysis import report
+
+    results_dir = Path(results_dir)
+    warnings: list[str] = []
+    everything = report.load_results(results_dir, warnings)
+    experiments = {k: v for k, v in everything.items() if v.family == "dc_motor"}
+    _, summaries = report.performance_tables(experiments)
+    comps = report.comparisons(experiments, n_boot=N_BOOT)
+    rows = claims_mod.evaluate(experiments, summaries, comps)
+    verdicts = {r["claim"]: r["verdict"] for r in rows}
+    if any(v.family == "cvt" for v in everything.values()):
+        from motorde.analysis import cvt_report
+
+        out_dir = Path(scratch) if scratch is not None else results_dir / ".score"
+        out_dir.mkdir(parents=True, exist_ok=True)
+        cvt_rows = cvt_report.write_cvt_report(results_dir, out_dir, written=[]) or []
+        for claim, ids in CVT_CLAIM_IDS.items():
+            hit = next((r for r in cvt_rows if r.get("claim") in ids), None)
+            if hit is not None:
+                verdicts[claim] = str(hit.get("verdict", claims_mod.NOT_TESTED))
+    t8 = comps.get("table8", [])
+    stats = {"C1": _rank_effect(comps.get("table6", [])), "C2": _rank_effect(comps.get("table7", [])),
+             "C3": _rank_effect([c for c in t8 if c.against["algorithm"] == "nsga2"]),
+             "C4": _rank_effect([c for c in t8 if c.against["algorithm"] == "pso"]),
+             "C5": _c5_stat(summaries), "C6": _c6_stat(experiments)}
+    out = {f"verdict_{c}": v for c, v in verdicts.items()}
+    out.update({f"stat_{c}": v for c, v in stats.items()})
+    out.update(fidelity_parts(summaries, verdicts))
+    return out
+
+
+def claims_of(design: pd.DataFrame) -> list[str]:
+    return [c[len("verdict_"):] for c in design.columns if c.startswith("verdict_")]
+
+
+def responses_of(design: pd.DataFrame) -> list[str]:
+    """The numeric responses of design.csv the effects are computed on."""
+    return [c for c in design.columns if c.startswith(("stat_", "fid_")) or c in ("fit_loss", "exp1_within")]
+
+
+# --- effects, robustness, the fitted reading ----------------------------------------------------
+
+def main_effects(design: pd.DataFrame, factors: Iterable[str], responses: Iterable[str],
+                 phase: str | None = None) -> pd.DataFrame:
+    """Per factor and response: mean at +1, mean at -1, effect = difference (NaN responses left out).
+
+    ``design`` holds one coded column per factor (``code_<factor>``, -1/+1) and the responses;
+    ``phase`` restricts to the points of one phase (the design's balance holds within a phase).
+    """
+    d = design if phase is None else design[design["phase"] == phase]
+    rows = []
+    for f in factors:
+        code = d[f"code_{f}"].to_numpy(int)
+        for r in responses:
+            y = pd.to_numeric(d[r], errors="coerce").to_numpy(float)
+            ok = np.isfinite(y)
+            hi, lo = y[ok & (code > 0)], y[ok & (code < 0)]
+            eff = float(hi.mean() - lo.mean()) if hi.size and lo.size else float("nan")
+            rows.append({"phase": phase or "all", "factor": f, "response": r,
+                         "mean_low": float(lo.mean()) if lo.size else float("nan"),
+                         "mean_high": float(hi.mean()) if hi.size else float("nan"),
+                         "effect": eff, "n_low": int(lo.size), "n_high": int(hi.size)})
+    return pd.DataFrame(rows, columns=["phase", "factor", "response", "mean_low", "mean_high", "effect",
+                                       "n_low", "n_high"])
+
+
+def rank_factors(effects: pd.DataFrame, design: pd.DataFrame, responses: Iterable[str]) -> list[str]:
+    """Factors by importance: the sum over ``responses`` of |effect| / (the response's std over
+    the points), so responses on different scales count alike; largest first."""
+    score: dict[str, float] = {}
+    for r in responses:
+        y = pd.to_numeric(design[r], errors="coerce")
+        sd = float(y.std(ddof=0)) if y.notna().sum() > 1 else 0.0
+        if not np.isfinite(sd) or sd == 0:
+            continue
+        for rec in effects[effects["response"] == r].itertuples():
+            if np.isfinite(rec.effect):
+                score[rec.factor] = score.get(rec.factor, 0.0) + abs(rec.effect) / sd
+    names = list(dict.fromkeys(effects["factor"]))
+    return sorted(names, key=lambda f: (-score.get(f, 0.0), names.index(f)))
+
+
+def better_levels(effects: pd.DataFrame, response: str = "fit_loss") -> dict[str, int]:
+    """Per factor the coded level with the lower mean ``response`` (-1 on a tie or no data)."""
+    out = {}
+    for rec in effects[effects["response"] == response].itertuples():
+        out[rec.factor] = 1 if np.isfinite(rec.effect) and rec.effect < 0 else -1
+    return out
+
+
+def _holds(verdict) -> bool:
+    return verdict == claims_mod.REPRODUCED
+
+
+def _tested(verdict) -> bool:
+    return isinstance(verdict, str) and verdict != claims_mod.NOT_TESTED
+
+
+def claim_robustness(design: pd.DataFrame, factors: list[str], labels: dict[str, tuple[str, str]]) -> pd.DataFrame:
+    """Per claim: points tested, points where it holds, and the factors that decide it.
+
+    A factor decides a claim when two tested points differ in that factor alone and the claim
+    holds at one and not at the other (the follow-up full factorial has such pairs for every
+    one of its factors). Listed as ``factor=level-where-it-holds (pairs)``. When the design has
+    no such pair, the factors whose level is the same at every holding point and whose other
+    level never holds are listed, marked "(shared by every holding point)".
+    """
+    codes = design[[f"code_{f}" for f in factors]].to_numpy(int)
+    rows = []
+    for claim in claims_of(design):
+        v = design[f"verdict_{claim}"].tolist()
+        tested = np.array([_tested(x) for x in v])
+        holds = np.array([_holds(x) for x in v])
+        n_t, n_h = int(tested.sum()), int(holds.sum())
+        if n_t == 0:
+            decide = "none: not tested at any point"
+        elif n_h == 0:
+            decide = "none: holds at no point of the design"
+        elif n_h == n_t:
+            decide = "none: holds at every point tested"
+        else:
+            decide = _deciders(codes, tested, holds, factors, labels)
+        rows.append({"claim": claim, "points_tested": n_t, "points_holding": n_h, "factors_that_decide": decide})
+    return pd.DataFrame(rows, columns=["claim", "points_tested", "points_holding", "factors_that_decide"])
+
+
+def _deciders(codes: np.ndarray, tested: np.ndarray, holds: np.ndarray, factors: list[str],
+              labels: dict[str, tuple[str, str]]) -> str:
+    idx = np.flatnonzero(tested)
+    flips: dict[tuple[int, int], set] = {}
+    for a_i, a in enumerate(idx):
+        for b in idx[a_i + 1:]:
+            diff = np.flatnonzero(codes[a] != codes[b])
+            if len(diff) == 1 and holds[a] != holds[b]:
+                j = int(diff[0])
+                level = codes[a, j] if holds[a] else codes[b, j]
+                flips.setdefault((j, int(level)), set()).add((int(a), int(b)))
+    if flips:
+        items = sorted(flips.items(), key=lambda kv: (-len(kv[1]), kv[0][0]))
+        return "; ".join(f"{factors[j]}={labels[factors[j]][int(lv > 0)]} ({len(p)} pair{'s' * (len(p) > 1)})"
+                         for (j, lv), p in items)
+    shared = []
+    for j, f in enumerate(factors):
+        lv = set(codes[holds, j].tolist())
+        if len(lv) == 1:
+            level = lv.pop()
+            if not (holds & tested & (codes[:, j] != level)).any() and (tested & (codes[:, j] != level)).any():
+                shared.append(f"{f}={labels[f][int(level > 0)]}")
+    if not shared:
+        return "no single factor: holds at points that differ in every factor's level"
+    return "; ".join(shared) + " (shared by every holding point)"
+
+
+def choose_fit(design: pd.DataFrame) -> pd.Series:
+    """The point with the lowest fit_loss (Tables 2-3 only); the earliest on a tie."""
+    loss = pd.to_numeric(design["fit_loss"], errors="coerce")
+    if loss.notna().sum() == 0:
+        raise ValueError("no point has a fit loss")
+    return design.loc[loss.idxmin()]
+
+
+# --- outputs ------------------------------------------------------------------------------------
+
+def effects_figure(effects: pd.DataFrame, path: Path, phase: str = "screening",
+                   responses: list[str] | None = None) -> Path:
+    """Main effects of every factor (bars) on each response (one panel each), PNG and PDF."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from motorde.analysis.figures import PDF_METADATA
+
+    e = effects[effects["phase"] == phase]
+    resp = responses or list(dict.fromkeys(e["response"]))
+    factors = list(dict.fromkeys(e["factor"]))
+    ncol = 3
+    nrow = max(1, math.ceil(len(resp) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 0.28 * len(factors) * nrow + 1.2 * nrow),
+                             squeeze=False, sharey=True)
+    for k, ax in enumerate(axes.flat):
+        if k >= len(resp):
+            ax.axis("off")
+            continue
+        sub = e[e["response"] == resp[k]].set_index("factor").reindex(factors)
+        vals = sub["effect"].to_numpy(float)
+        ax.barh(range(len(factors)), np.nan_to_num(vals), color=["tab:red" if v < 0 else "tab:blue" for v in vals])
+        ax.axvline(0, color="k", lw=0.6)
+        ax.set_title(resp[k], fontsize=9)
+        ax.set_yticks(range(len(factors)))
+        ax.set_yticklabels(factors, fontsize=7)
+        ax.invert_yaxis()
+        ax.tick_params(axis="x", labelsize=7)
+    fig.suptitle(f"Main effects ({phase}): mean at the alternative level minus mean at the default", fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path.with_suffix(".png"), dpi=110)
+    fig.savefig(path.with_suffix(".pdf"), metadata=PDF_METADATA)
+    plt.close(fig)
+    return path.with_suffix(".png")
+
+
+def comparison_table(paper_fit: Path, default: Path) -> pd.DataFrame:
+    """Tables 2-5 mean |e| per row: the paper, the default reading and the fitted reading, with
+    ratios; rows of fidelity parts and claim verdicts below."""
+    from motorde.analysis import report
+
+    def load(d: Path):
+        ex = {k: v for k, v in report.load_results(Path(d), []).items() if v.family == "dc_motor"}
+        _, summ = report.performance_tables(ex)
+        return ex, summ
+
+    fit_ex, fit_s = load(paper_fit)
+    def_ex, def_s = load(default)
+    rows = []
+    for tname in published.PERFORMANCE_TABLES:
+        pub = published.performance_table(tname)
+        for row in pub["rows"]:
+            key = (pub["experiment"], row.get("algorithm", pub.get("algorithm", "mde")), row["variant"])
+            d, f = def_s.get(key), fit_s.get(key)
+            dm = d.mean if d is not None and d.n_runs else float("nan")
+            fm = f.mean if f is not None and f.n_runs else float("nan")
+            rows.append({"table": tname[5:], "row": row["variant"], "paper": row["mean"], "default": dm,
+                         "default ratio": dm / row["mean"], "paper_fit": fm, "paper_fit ratio": fm / row["mean"],
+                         "in fit": tname in ("table2", "table3")})
+    return pd.DataFrame(rows)
