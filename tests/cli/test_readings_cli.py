@@ -1,0 +1,22 @@
+"""`motorde readings` on bad input: one line naming the field, exit 2, no traceback, nothing written."""
+from __future__ import annotations
+
+import yaml
+
+from reliability_helpers import run_cli, tiny_study
+
+
+def test_bad_study_is_one_line_and_exit_2(tmp_path):
+    path = tiny_study(tmp_path)
+    raw = yaml.safe_load(path.read_text())
+    raw["factors"][0]["levels"] = ["pareto", "j1", "x"]
+    path.write_text(yaml.safe_dump(raw))
+    proc = run_cli("readings", path, "--quiet")
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert proc.returncode == 2 and len(lines) == 1 and "factors[0].levels" in lines[0], proc.stderr
+    assert "Traceback" not in proc.stderr and not (tmp_path / "readings").exists()
+
+
+def test_bad_until_is_rejected(tmp_path):
+    proc = run_cli("readings", tiny_study(tmp_path), "--until", "later", "--quiet")
+    assert proc.returncode == 2 and "--until" in proc.stderr and "Traceback" not in proc.stderr
