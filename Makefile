@@ -10,7 +10,7 @@ RESULTS ?= results
 DCM_CONFIGS := configs/exp1.yaml configs/exp2.yaml configs/exp3.yaml
 ALL_CONFIGS := $(wildcard $(DCM_CONFIGS) configs/exp4.yaml configs/benchmarks.yaml configs/cvt_goal_attainment.yaml configs/cvt_mde.yaml)
 
-.PHONY: test test-fast reproduce reproduce-quick bench ablations venv clean-venv
+.PHONY: test test-fast reproduce reproduce-quick bench ablations readings venv clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -60,6 +60,12 @@ ablations: $(STAMP)
 	$(PY) scripts/ablate_dc.py --base configs/exp1.yaml --seeds 5 --variant current-to-rand/1 --variant best/1/bin \
 	  --out $(RESULTS)/ablations $(foreach o,$(ABLATION_OPTIONS),--option $(o))
 	cp $(RESULTS)/ablations/exp1_ablation.md docs/ablations/exp1_dc_options.md
+
+## make readings: the reading-robustness study (docs/readings.md): screening design, follow-up
+## factorial, fitted reading at 30 seeds; outputs in results/readings/ and results/paper_fit/. Every
+## run is cached by its run key, so after an interruption the same command resumes.
+readings: $(STAMP)
+	$(MOTORDE) readings configs/readings/study.yaml --jobs $(JOBS) --default-results $(RESULTS)
 
 clean-venv:
 	rm -rf $(VENV)

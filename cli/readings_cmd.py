@@ -147,11 +147,14 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
     from motorde.analysis.report import build_report
 
     build_report(study.fit_out, study.fit_report)
-    written["report"] = study.fit_report / "REPORT.md"
-    if Path(default_results).is_dir():
+    report_md = study.fit_report / "REPORT.md"
+    written["report"] = report_md
+    if ana.has_dc_runs(Path(default_results)):
         cmp_ = ana.comparison_table(study.fit_out, default_results)
         cmp_.to_csv(study.fit_report / "fit_vs_default.csv", index=False)
         written["comparison"] = study.fit_report / "fit_vs_default.csv"
+        extra = ana.report_sections(Path(default_results), study.fit_report, study.out, study.fit_out)
+        report_md.write_text(report_md.read_text(encoding="utf-8") + "\n".join(extra) + "\n", encoding="utf-8")
     return written
 
 

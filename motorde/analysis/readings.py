@@ -130,7 +130,8 @@ def fidelity_parts(summaries: dict, verdicts: dict[str, str]) -> dict[str, float
 def score_point(results_dir: Path, scratch: Path | None = None) -> dict:
     """Verdicts, claim statistics and fidelity parts of the results folder of one reading.
 
-    ``scratch``: where the CVT report may write its tables (only when CVT runs are present).
+    ``scratch``: where the CVT report may write its tables (only when CVT runs are present; a
+    temporary folder when None).
     """
     from motorde.analysis import report
 
@@ -145,9 +146,12 @@ def score_point(results_dir: Path, scratch: Path | None = None) -> dict:
     if any(v.family == "cvt" for v in everything.values()):
         from motorde.analysis import cvt_report
 
-        out_dir = Path(scratch) if scratch is not None else results_dir / ".score"
-        out_dir.mkdir(parents=True, exist_ok=True)
-        cvt_rows = cvt_report.write_cvt_report(results_dir, out_dir, written=[]) or []
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:  # the CVT report writes tables; keep them out of results
+            out_dir = Path(scratch) if scratch is not None else Path(tmp)
+            out_dir.mkdir(parents=True, exist_ok=True)
+            cvt_rows = cvt_report.write_cvt_report(results_dir, out_dir, written=[]) or []
         for claim, ids in CVT_CLAIM_IDS.items():
             hit = next((r for r in cvt_rows if r.get("claim") in ids), None)
             if hit is not None:
@@ -336,17 +340,17 @@ def effects_figure(effects: pd.DataFrame, path: Path, phase: str = "screening",
 
 
 def comparison_table(paper_fit: Path, default: Path) -> pd.DataFrame:
-    """Tables 2-5 mean |e| per row: the paper, the default reading and the fitted reading, with
-    ratios; rows of fidelity parts and claim verdicts below."""
+    """Tables 2-5 mean |e| per row beside the paper under the default and the fitted reading
+    (``in fit``: the row was part of the fit), then the fidelity parts and the claim verdicts of
+    both readings (``table`` = fidelity / claims)."""
+    fit_score, def_score = score_point(Path(paper_fit)), score_point(Path(default))
     from motorde.analysis import report
 
-    def load(d: Path):
+    def summaries(d: Path) -> dict:
         ex = {k: v for k, v in report.load_results(Path(d), []).items() if v.family == "dc_motor"}
-        _, summ = report.performance_tables(ex)
-        return ex, summ
+        return report.performance_tables(ex)[1]
 
-    fit_ex, fit_s = load(paper_fit)
-    def_ex, def_s = load(default)
+    fit_s, def_s = summaries(paper_fit), summaries(default)
     rows = []
     for tname in published.PERFORMANCE_TABLES:
         pub = published.performance_table(tname)
@@ -357,5 +361,52 @@ def comparison_table(paper_fit: Path, default: Path) -> pd.DataFrame:
             fm = f.mean if f is not None and f.n_runs else float("nan")
             rows.append({"table": tname[5:], "row": row["variant"], "paper": row["mean"], "default": dm,
                          "default ratio": dm / row["mean"], "paper_fit": fm, "paper_fit ratio": fm / row["mean"],
-                         "in fit": tname in ("table2", "table3")})
-    return pd.DataFrame(rows)
+                         "in fit": "yes" if tname in ("table2", "table3") else "hold-out"})
+    for k in sorted(k for k in fit_score if k.startswith("fid_") or k in ("fit_loss", "exp1_within")):
+        rows.append({"table": "fidelity", "row": k, "default": def_score.get(k), "paper_fit": fit_score.get(k),
+                     "in fit": "yes" if k in ("fit_loss", "exp1_within", "fid_spearman_table2",
+                                              "fid_spearman_table3") else "hold-out"})
+    for k in sorted(k for k in fit_score if k.startswith("verdict_")):
+        rows.append({"table": "claims", "row": k[len("verdict_"):], "default": def_score.get(k),
+                     "paper_fit": fit_score.get(k), "in fit": "hold-out"})
+    return pd.DataFrame(rows, columns=["table", "row", "paper", "default", "default ratio", "paper_fit",
+                                       "paper_fit ratio", "in fit"])
+
+
+def has_dc_runs(folder: Path) -> bool:
+    return folder.is_dir() and any((folder / e / "runs.csv").is_file() for e in ("exp1", "exp2", "exp3", "exp4"))
+
+
+def report_sections(results_dir: Path, out_dir: Path, readings_dir: Path | None = None,
+                    fit_dir: Path | None = None) -> list[str]:
+    """Markdown for REPORT.md: the claim robustness (``readings_dir``, default
+    ``<results_dir>/readings``) and the fitted reading (``fit_dir``, default
+    ``<results_dir>/paper_fit``) against the default reading in ``results_dir``. Empty when the
+    study's outputs are not there."""
+    import os
+
+    from motorde.analysis.tables import Table, to_markdown
+
+    results_dir, out_dir = Path(results_dir), Path(out_dir)
+    readings_dir = Path(readings_dir) if readings_dir is not None else results_dir / "readings"
+    fit_dir = Path(fit_dir) if fit_dir is not None else results_dir / "paper_fit"
+    md: list[str] = []
+    rob = readings_dir / "claim_robustness.csv"
+    if rob.is_file():
+        design = readings_dir / "design.csv"
+        n = len(pd.read_csv(design)) if design.is_file() else 0
+        md += ["## Reading robustness", "",
+               f"{n} design points of the reading study (docs/readings.md; every point in "
+               f"`{Path(os.path.relpath(design, out_dir)).as_posix()}`): where each claim holds and which "
+               "factor decides it.", "",
+               to_markdown(Table("claim_robustness", "", pd.read_csv(rob)), heading=False), ""]
+        fig = readings_dir / "main_effects.png"
+        if fig.is_file():
+            md += [f"![main effects]({Path(os.path.relpath(fig, out_dir)).as_posix()})", ""]
+    if has_dc_runs(fit_dir) and has_dc_runs(results_dir) and fit_dir.resolve() != results_dir.resolve():
+        cmp_ = comparison_table(fit_dir, results_dir)
+        md += ["## Fitted reading against the default and the paper", "",
+               "The fitted reading (configs/readings/paper_fit.yaml) was chosen on Tables 2-3 only; the rows "
+               "marked hold-out were not fitted. The default reading stays the default.", "",
+               to_markdown(Table("fit_vs_default", "", cmp_), heading=False), ""]
+    return md

@@ -526,7 +526,11 @@ def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
     n_div = int(sum(r["diverged"] for r in dq.frame.to_dict("records")))
     if n_div:
         warnings.append(f"{n_div} diverged run(s) (see data_quality)")
-    _write_markdown(out_dir, results_dir, everything, tables, claims_table, fig_paths, warnings, cvt_tables)
+    md_path = _write_markdown(out_dir, results_dir, everything, tables, claims_table, fig_paths, warnings, cvt_tables)
+    from motorde.analysis.readings import report_sections  # the reading study's outputs, when present
+    extra = report_sections(results_dir, out_dir)
+    if extra:
+        md_path.write_text(md_path.read_text(encoding="utf-8") + "\n".join(extra) + "\n", encoding="utf-8")
     return ReportResult(out_dir, tables, claim_rows, fig_paths, warnings, list(experiments), cvt_tables)
 
 
