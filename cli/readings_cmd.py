@@ -167,6 +167,7 @@ def readings(
     default_results: Path = typer.Option(Path("results"), "--default-results",
                                          help="Results of the default reading, for the fitted-vs-default table."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    plan: bool = typer.Option(False, "--plan", help="Print the number of runs per phase and experiment; run nothing."),
 ) -> None:
     """The reading-robustness study: screening design, follow-up factorial, fitted reading.
 
@@ -178,6 +179,17 @@ def readings(
     if until not in PHASES:
         print_error(err, f"--until: {until!r} is not valid; allowed: {', '.join(PHASES)}")
         raise typer.Exit(2)
+    if plan:
+        from motorde.experiments import readings as exr
+
+        try:
+            counts = exr.plan_counts(exr.load_study(study))
+        except UserError as exc:
+            print_error(err, str(exc))
+            raise typer.Exit(2)
+        for phase, per in counts.items():
+            typer.echo(f"{phase}: {sum(per.values())} runs (" + ", ".join(f"{e} {n}" for e, n in per.items()) + ")")
+        return
     with Progress(TextColumn("[bold]readings"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   TextColumn("{task.description}"), console=err, disable=quiet, transient=True) as bar:
         task = bar.add_task("", total=None)

@@ -359,3 +359,32 @@ def fit_configs(study: Study, values: dict[str, Any]) -> list[SweepPoint]:
         cfg = experiment_config(study, e, {**study.common, **values}, study.fit_seeds, study.fit_out)
         pts.append(SweepPoint(e, {}, cfg))
     return pts
+
+
+def count_runs(study: Study, points: list[DesignPoint]) -> dict[str, int]:
+    """Runs per experiment that ``points`` need (shared run folders counted once)."""
+    from motorde.experiments.runner import expand
+
+    out = {e: 0 for e in study.experiments}
+    seen = set()
+    for p in points:
+        for e, cfg in point_configs(study, p).items():
+            name = run_folder_name(cfg)
+            if name not in seen:
+                seen.add(name)
+                out[e] += len(expand(cfg))
+    return out
+
+
+def plan_counts(study: Study) -> dict[str, dict[str, int]]:
+    """Runs per phase and experiment: the screening (exact), the follow-up (an upper bound: its
+    factors are known only after the screening; here every point is taken as new) and the fit."""
+    from motorde.experiments.runner import expand
+
+    scr = count_runs(study, [baseline_point(study)] + screening_points(study))
+    one = count_runs(study, [baseline_point(study)])
+    n_f = 2 ** study.followup_factors
+    fit = {e: 0 for e in study.experiments}
+    for sp in fit_configs(study, {}):
+        fit[sp.name] = len(expand(sp.cfg))
+    return {"screening": scr, "followup (at most)": {e: n * n_f for e, n in one.items()}, "fit": fit}
