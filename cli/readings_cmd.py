@@ -38,7 +38,8 @@ def design_rows(study, points, scores: dict[str, dict]) -> pd.DataFrame:
     rows = []
     for p in points:
         levels = p.levels(study)
-        rows.append({"point": p.id, "phase": p.phase, **levels,
+        rows.append({"point": p.id, "phase": p.phase,
+                     "seeds": " ".join(f"{e}={n}" for e, n in p.seeds.items()), **levels,
                      **{f"code_{f.name}": p.coded[f.name] for f in study.factors}, **scores[p.id]})
     return pd.DataFrame(rows)
 
@@ -47,7 +48,8 @@ def score_points(study, points) -> dict[str, dict]:
     from motorde.analysis.readings import score_point
     from motorde.experiments.readings import point_dir
 
-    return {p.id: score_point(point_dir(study, p), scratch=study.out / "scores" / p.id) for p in points}
+    return {p.id: score_point(point_dir(study, p), scratch=study.out / "scores" / p.id, seeds=p.seeds)
+            for p in points}
 
 
 def fit_overlay(study, point: pd.Series) -> dict:
@@ -102,7 +104,7 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
 
     pts = [exr.baseline_point(study)] + exr.screening_points(study)
     say(f"screening: {len(pts) - 1} points of a {study.design} design over {len(factors)} factors, plus the "
-        f"default reading, {study.seeds} seeds each")
+        f"default reading; seeds " + ", ".join(f"{e} {n}" for e, n in study.seeds.items()))
     rep = exr.run_design(study, pts, exec_cfg, progress=progress)
     say(f"screening: {rep.executed} run(s) executed, {rep.skipped} cached ({rep.wall_seconds:.1f} s)")
     scores = score_points(study, pts)

@@ -62,7 +62,8 @@ def result_columns(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def tiny_study(folder: Path, factors: list[str] | None = None, seeds: int = 2, followup: int = 2,
-               variants: tuple[str, ...] = ("current-to-rand/1", "rand/2/dir"), **extra) -> Path:
+               variants: tuple[str, ...] = ("current-to-rand/1", "rand/2/dir"), followup_seeds: int | None = None,
+               **extra) -> Path:
     """A reading study over tiny copies of configs/exp1-4 (2 variants, t_final 0.15 s, G_max 3,
     numpy engine) with the named factors of configs/readings/study.yaml; outputs under ``folder``."""
     root = Path(__file__).resolve().parents[1]
@@ -80,5 +81,5 @@ def tiny_study(folder: Path, factors: list[str] | None = None, seeds: int = 2, f
                   "seeds": seeds, "out": str(folder / "readings"),
                   "fit": {"reading": "paper_fit.yaml", "out": str(folder / "paper_fit"), "seeds": seeds + 1},
                   "factors": [f for f in study["factors"] if f["name"] in names],
-                  "followup": {"factors": followup, "others": "best"}, **extra})
+                  "followup": {"factors": followup, "others": "best", "seeds": followup_seeds or seeds}, **extra})
     return write_config(folder / "study.yaml", study)

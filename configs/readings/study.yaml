@@ -4,7 +4,11 @@
 study: readings
 description: "Which readings of the DC-motor paper reproduce which of its results."
 out: results/readings
-seeds: 5                       # per design point (the fitted reading runs fit.seeds)
+# Seeds per design point. At 5 seeds the screening estimates effects on the claims' statistics,
+# but no signed-rank test of 5 pairs can reach C1-C2's p < 0.001 (it needs >= 11 pairs) or C3's
+# p < 0.01 (>= 8): the claims module calls those untestable. The follow-up points, where one-factor
+# pairs decide the claims, run enough seeds for every test.
+seeds: 5
 experiments:                   # paths relative to this file
   exp1: ../exp1.yaml
   exp2: ../exp2.yaml
@@ -19,6 +23,7 @@ screening:
 followup:
   factors: 4                   # full factorial (2^4 = 16 points) on the largest standardised effects
   others: best                 # the remaining factors at their lower-fit-loss level
+  seeds: {exp1: 11, exp2: 11, exp3: 11, exp4: 8}
 fit:
   reading: paper_fit.yaml      # written here (beside this file) by the study
   out: results/paper_fit

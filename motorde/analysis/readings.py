@@ -127,9 +127,11 @@ def fidelity_parts(summaries: dict, verdicts: dict[str, str]) -> dict[str, float
     return out
 
 
-def score_point(results_dir: Path, scratch: Path | None = None) -> dict:
+def score_point(results_dir: Path, scratch: Path | None = None, seeds: dict[str, int] | None = None) -> dict:
     """Verdicts, claim statistics and fidelity parts of the results folder of one reading.
 
+    ``seeds``: {experiment: n} scores only runs 0..n-1 of each experiment (a run folder shared
+    with a point run at more seeds holds more; the score must not depend on what else ran).
     ``scratch``: where the CVT report may write its tables (only when CVT runs are present; a
     temporary folder when None).
     """
@@ -138,6 +140,11 @@ def score_point(results_dir: Path, scratch: Path | None = None) -> dict:
     results_dir = Path(results_dir)
     warnings: list[str] = []
     everything = report.load_results(results_dir, warnings)
+    for name, n in (seeds or {}).items():
+        if name in everything:
+            exp = everything[name]
+            exp.runs = exp.runs[exp.runs["seed"] < n].reset_index(drop=True)
+            exp.config = {**exp.config, "seeds": n}
     experiments = {k: v for k, v in everything.items() if v.family == "dc_motor"}
     _, summaries = report.performance_tables(experiments)
     comps = report.comparisons(experiments, n_boot=N_BOOT)

@@ -61,7 +61,7 @@ class Study:
     path: Path
     name: str
     out: Path
-    seeds: int
+    seeds: dict[str, int]                 # experiment -> seeds per point (baseline and screening)
     experiments: dict[str, Path]          # name -> config file
     common: dict                          # dotted key -> value put into every experiment (``set:``)
     factors: tuple[Factor, ...]
@@ -69,6 +69,7 @@ class Study:
     generators: str | None
     followup_factors: int
     followup_others: str
+    followup_seeds: dict[str, int]        # experiment -> seeds per follow-up point
     fit_reading: Path
     fit_out: Path
     fit_report: Path
@@ -83,6 +84,7 @@ class DesignPoint:
     id: str
     phase: str                             # baseline | screening | followup
     coded: dict = field(default_factory=dict)
+    seeds: dict = field(default_factory=dict)  # experiment -> seeds this point runs and is scored on
 
     def levels(self, study: Study) -> dict[str, str]:
         return {f.name: f.labels[int(self.coded[f.name] > 0)] for f in study.factors}
@@ -137,6 +139,17 @@ def _factor(i: int, raw: Any, names: list[str]) -> Factor:
     return Factor(name, maps, labels, tuple(exps))
 
 
+def _seeds(value: Any, where: str, names: list[str]) -> dict[str, int]:
+    """Seeds per experiment: one number for all, or a mapping naming every experiment."""
+    ok = lambda n: isinstance(n, int) and not isinstance(n, bool) and n >= 1  # noqa: E731
+    if ok(value):
+        return {e: value for e in names}
+    if isinstance(value, dict) and set(value) == set(names) and all(ok(n) for n in value.values()):
+        return {e: value[e] for e in names}
+    raise ConfigError(where, value, "a positive number of seeds, or a mapping of every experiment ("
+                      + ", ".join(names) + ") to one")
+
+
 def load_study(path: str | Path) -> Study:
     """Read and check a study file; paths in it are relative to its folder, outputs to the
     working directory. Raises UserError / ConfigError naming the field."""
@@ -147,9 +160,6 @@ def load_study(path: str | Path) -> Study:
     if unknown:
         raise ConfigError(unknown[0], raw[unknown[0]], "one of " + ", ".join(sorted(known)))
     name = _need(raw, "study", str, "", "a study name")
-    seeds = raw.get("seeds", 5)
-    if not isinstance(seeds, int) or isinstance(seeds, bool) or seeds < 1:
-        raise ConfigError("seeds", seeds, "a positive number of seeds per design point (the issue asks for >= 5)")
     exps = raw.get("experiments")
     if not isinstance(exps, dict) or not exps:
         raise ConfigError("experiments", exps, "a mapping of experiment names to config files, e.g. exp1: ../exp1.yaml")
@@ -158,6 +168,7 @@ def load_study(path: str | Path) -> Study:
         if not isinstance(cpath, str) or not (path.parent / cpath).is_file():
             raise ConfigError(f"experiments.{ename}", cpath, f"a config file (relative to {path.parent})")
         experiments[str(ename)] = path.parent / cpath
+    seeds = _seeds(raw.get("seeds", 5), "seeds", list(experiments))
     common = raw.get("set", {}) or {}
     if not isinstance(common, dict):
         raise ConfigError("set", common, "a mapping of dotted keys to values applied to every experiment")
@@ -187,13 +198,14 @@ def load_study(path: str | Path) -> Study:
     others = fol.get("others", "best")
     if others not in OTHERS:
         raise ConfigError("followup.others", others, ", ".join(OTHERS))
+    fol_seeds = _seeds(fol.get("seeds", raw.get("seeds", 5)), "followup.seeds", list(experiments))
     fit = raw.get("fit", {}) or {}
     fit_seeds = fit.get("seeds", 30)
     if not isinstance(fit_seeds, int) or isinstance(fit_seeds, bool) or fit_seeds < 1:
         raise ConfigError("fit.seeds", fit_seeds, "a positive number of seeds")
     out = Path(str(raw.get("out", "results/readings")))
     fit_out = Path(str(fit.get("out", "results/paper_fit")))
-    return Study(path, name, out, seeds, experiments, common, factors, design, gens, k, others,
+    return Study(path, name, out, seeds, experiments, common, factors, design, gens, k, others, fol_seeds,
                  path.parent / str(fit.get("reading", "paper_fit.yaml")), fit_out,
                  Path(str(fit.get("report", fit_out / "report"))), fit_seeds, str(raw.get("description", "")))
 
@@ -221,14 +233,14 @@ def full_factorial(k: int) -> np.ndarray:
 
 
 def baseline_point(study: Study) -> DesignPoint:
-    return DesignPoint("default", "baseline", {f.name: -1 for f in study.factors})
+    return DesignPoint("default", "baseline", {f.name: -1 for f in study.factors}, dict(study.seeds))
 
 
 def screening_points(study: Study) -> list[DesignPoint]:
     m = screening_matrix(study)
     width = len(str(len(m)))
-    return [DesignPoint(f"s{i + 1:0{width}d}", "screening", {f.name: int(m[i, j]) for j, f in enumerate(study.factors)})
-            for i in range(len(m))]
+    return [DesignPoint(f"s{i + 1:0{width}d}", "screening", {f.name: int(m[i, j]) for j, f in enumerate(study.factors)},
+                        dict(study.seeds)) for i in range(len(m))]
 
 
 def followup_points(study: Study, top: list[str], others: dict[str, int]) -> list[DesignPoint]:
@@ -243,7 +255,7 @@ def followup_points(study: Study, top: list[str], others: dict[str, int]) -> lis
     for i, row in enumerate(m):
         coded = {n: int(others.get(n, -1)) for n in names}
         coded.update({t: int(v) for t, v in zip(top, row)})
-        pts.append(DesignPoint(f"f{i + 1:0{width}d}", "followup", coded))
+        pts.append(DesignPoint(f"f{i + 1:0{width}d}", "followup", coded, dict(study.followup_seeds)))
     return pts
 
 
@@ -282,7 +294,7 @@ def point_configs(study: Study, point: DesignPoint) -> dict[str, dict]:
     runs = study.out / "experiments"
     out = {}
     for e in study.experiments:
-        cfg = experiment_config(study, e, overrides(study, point, e), study.seeds, runs)
+        cfg = experiment_config(study, e, overrides(study, point, e), point.seeds[e], runs)
         cfg["out"] = str(runs)
         out[e] = cfg
     return out
@@ -382,7 +394,7 @@ def plan_counts(study: Study) -> dict[str, dict[str, int]]:
     from motorde.experiments.runner import expand
 
     scr = count_runs(study, [baseline_point(study)] + screening_points(study))
-    one = count_runs(study, [baseline_point(study)])
+    one = count_runs(study, [DesignPoint("f", "followup", baseline_point(study).coded, dict(study.followup_seeds))])
     n_f = 2 ** study.followup_factors
     fit = {e: 0 for e in study.experiments}
     for sp in fit_configs(study, {}):

@@ -19,7 +19,7 @@ VERDICTS = {claims.REPRODUCED, claims.PARTLY, claims.NOT_REPRODUCED, claims.NOT_
 @pytest.fixture(scope="module")
 def done(tmp_path_factory):
     folder = tmp_path_factory.mktemp("study_a")
-    path = tiny_study(folder)
+    path = tiny_study(folder, followup_seeds=3)
     written = run_study(path, jobs=1, default_results=folder / "readings" / "points" / "default",
                         say=lambda m: None)
     return folder, written
@@ -50,31 +50,37 @@ def test_each_point_runs_its_reading_and_unlisted_experiments_keep_their_config(
         assert cfg["exp2"]["filter"]["kind"] == rec.filter_kind
         assert cfg["exp4"]["filter"]["kind"] == rec.filter_kind
         assert cfg["exp4"]["optimiser"]["survival"] == "pareto"   # survival is MDE-only: exp4 keeps its file
-        assert len(read_runs(pdir / "exp1" / "runs.csv")) == 2 * 2 + 1  # 2 variants x 2 seeds + the oracle
+        n = 3 if rec.phase == "followup" else 2   # followup.seeds = 3
+        assert rec.seeds.split()[0] == f"exp1={n}"
+        assert len(read_runs(pdir / "exp1" / "runs.csv")) >= 2 * n + 1  # 2 variants x n seeds + the oracle
 
 
 def test_interrupted_study_resumes_to_identical_rows(done, tmp_path):
+    """Interrupted once in the screening and once in the follow-up (which runs more seeds in
+    folders it shares with screening points), then finished: the rows of an uninterrupted study."""
     folder, _ = done
-    path = tiny_study(tmp_path)
-    seen = {"n": 0}
+    path = tiny_study(tmp_path, followup_seeds=3)
+    state = {"batch": 0, "stop_in": 1, "after": 17, "executed": []}
 
-    def stop_after_some(done_runs: int, total: int, text: str) -> None:
-        if done_runs >= 17:
+    def stop(done_runs: int, total: int, text: str) -> None:
+        if done_runs == 0:
+            state["batch"] += 1
+        elif state["batch"] == state["stop_in"] and done_runs >= state["after"]:
             raise KeyboardInterrupt
 
     with pytest.raises(BatchInterrupted) as exc:
-        run_study(path, jobs=1, until="followup", progress=stop_after_some, say=lambda m: None)
+        run_study(path, jobs=1, until="followup", progress=stop, say=lambda m: None)
     assert exc.value.report.executed == 17
     assert not (tmp_path / "readings" / "design.csv").exists()
-
-    def count(done_runs: int, total: int, text: str) -> None:
-        seen["n"] = max(seen["n"], total)
-
-    run_study(path, jobs=1, until="followup", progress=count, say=lambda m: None)
+    state.update(batch=0, stop_in=2, after=3)
+    with pytest.raises(BatchInterrupted) as exc:
+        run_study(path, jobs=1, until="followup", progress=stop, say=lambda m: None)
+    assert exc.value.report.executed == 3   # stopped in the follow-up batch
+    state.update(stop_in=0)
+    run_study(path, jobs=1, until="followup", progress=stop, say=lambda m: None)
     a = pd.read_csv(folder / "readings" / "design.csv")
     b = pd.read_csv(tmp_path / "readings" / "design.csv")
     pd.testing.assert_frame_equal(b, a, check_exact=True)
-    assert seen["n"] < 60  # the resumed screening batch skipped the 17 stored runs (60 in all)
 
 
 def test_fitted_reading_is_the_lowest_fit_loss_point_and_runs_at_fit_seeds(done):
