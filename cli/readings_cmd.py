@@ -127,8 +127,10 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
     out.mkdir(parents=True, exist_ok=True)
     design.to_csv(out / "design.csv", index=False)
     eff.to_csv(out / "effects.csv", index=False)
-    rob = ana.claim_robustness(design, factors, labels)
+    rob = ana.claim_robustness(design, factors, labels, expected=ana.ALL_CLAIMS)
     rob.to_csv(out / "claim_robustness.csv", index=False)
+    (out / "summary.md").write_text(ana.summary_markdown(design, eff, rob, factors), encoding="utf-8")
+    written["summary"] = out / "summary.md"
     written.update(design=out / "design.csv", effects=out / "effects.csv", claim_robustness=out / "claim_robustness.csv",
                    figure=ana.effects_figure(eff, out / "main_effects", "screening",
                                              [r for r in responses if r in RANK_BY or r.startswith("fid_")]))

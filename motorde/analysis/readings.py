@@ -43,6 +43,7 @@ from motorde.analysis import published
 DC_CLAIMS = ("C1", "C2", "C3", "C4", "C5", "C6")
 # the CVT start-sensitivity claim; the claims module of the CVT report names it
 CVT_CLAIM_IDS = {"D1": ("D1", "cvt_ga_start_sensitivity")}
+ALL_CLAIMS = DC_CLAIMS + tuple(CVT_CLAIM_IDS)
 LOG_CAP = math.log(100.0)
 WITHIN = (0.8, 1.25)
 FIT_COLUMNS = ("mean", "std", "best", "worst", "mean_nds")
@@ -241,18 +242,25 @@ def _tested(verdict) -> bool:
     return isinstance(verdict, str) and verdict != claims_mod.NOT_TESTED
 
 
-def claim_robustness(design: pd.DataFrame, factors: list[str], labels: dict[str, tuple[str, str]]) -> pd.DataFrame:
+def claim_robustness(design: pd.DataFrame, factors: list[str], labels: dict[str, tuple[str, str]],
+                     expected: Iterable[str] = ()) -> pd.DataFrame:
     """Per claim: points tested, points where it holds, and the factors that decide it.
 
     A factor decides a claim when two tested points differ in that factor alone and the claim
     holds at one and not at the other (the follow-up full factorial has such pairs for every
     one of its factors). Listed as ``factor=level-where-it-holds (pairs)``. When the design has
     no such pair, the factors whose level is the same at every holding point and whose other
-    level never holds are listed, marked "(shared by every holding point)".
+    level never holds are listed, marked "(shared by every holding point)". ``expected`` claims
+    without a verdict column (no experiment of the study tests them) get a "not tested" row.
     """
     codes = design[[f"code_{f}" for f in factors]].to_numpy(int)
     rows = []
-    for claim in claims_of(design):
+    present = claims_of(design)
+    for claim in present + [c for c in expected if c not in present]:
+        if f"verdict_{claim}" not in design:
+            rows.append({"claim": claim, "points_tested": 0, "points_holding": 0,
+                         "factors_that_decide": "none: no experiment of the study tests it"})
+            continue
         v = design[f"verdict_{claim}"].tolist()
         tested = np.array([_tested(x) for x in v])
         holds = np.array([_holds(x) for x in v])
@@ -305,6 +313,36 @@ def choose_fit(design: pd.DataFrame) -> pd.Series:
 
 
 # --- outputs ------------------------------------------------------------------------------------
+
+def summary_markdown(design: pd.DataFrame, effects: pd.DataFrame, robustness: pd.DataFrame,
+                     factors: list[str]) -> str:
+    """results/readings/summary.md: the best points by fit loss, by Exp 1 count within
+    [0.8, 1.25] and by Table 2 Spearman; the largest screening effects; the claim robustness."""
+    from motorde.analysis.tables import Table, to_markdown
+
+    def levels(rec) -> str:
+        alt = [f"{f}={rec[f]}" for f in factors if int(rec[f"code_{f}"]) > 0]
+        return ", ".join(alt) if alt else "(the default reading)"
+
+    lines = ["# Reading study: summary", "", f"{len(design)} design points; definitions in docs/readings.md.", ""]
+    cols = ["point", "phase", "seeds", "fit_loss", "exp1_within", "fid_spearman_table2", "fid_log_mean",
+            "fid_claims_reproduced"]
+    for title, key, asc in (("lowest fit loss (Tables 2-3)", "fit_loss", True),
+                            ("most Exp 1 variants within [0.8, 1.25] x Table 2", "exp1_within", False),
+                            ("highest Spearman with Table 2's order", "fid_spearman_table2", False)):
+        d = design.assign(_k=pd.to_numeric(design[key], errors="coerce")).sort_values(
+            "_k", ascending=asc, kind="stable").head(3)
+        frame = d[[c for c in cols if c in d]].assign(levels=[levels(r) for _, r in d.iterrows()])
+        lines += [f"## Best points: {title}", "", to_markdown(Table("best", "", frame), heading=False), ""]
+    scr = effects[effects["phase"] == "screening"]
+    if not scr.empty:
+        top = scr.assign(_a=scr["effect"].abs()).sort_values("_a", ascending=False, kind="stable")
+        top = top.groupby("response", sort=False).head(3)[["response", "factor", "mean_low", "mean_high", "effect"]]
+        lines += ["## Largest screening effects (3 per response)", "",
+                  to_markdown(Table("effects", "", top.sort_values("response", kind="stable")), heading=False), ""]
+    lines += ["## Claim robustness", "", to_markdown(Table("rob", "", robustness), heading=False), ""]
+    return "\n".join(lines)
+
 
 def effects_figure(effects: pd.DataFrame, path: Path, phase: str = "screening",
                    responses: list[str] | None = None) -> Path:

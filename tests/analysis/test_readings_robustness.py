@@ -65,3 +65,9 @@ def test_without_one_factor_pairs_the_shared_levels_of_the_holding_points_are_na
 
 def test_the_fit_is_the_lowest_fit_loss():
     assert choose_fit(_factorial())["point"] == "f0"
+
+
+def test_an_expected_claim_without_verdicts_is_reported_untested():
+    r = claim_robustness(_factorial(), ["A", "B", "C"], LABELS, expected=["X", "D1"]).set_index("claim")
+    assert r.loc["D1"].points_tested == 0 and "no experiment" in r.loc["D1"].factors_that_decide
+    assert r.loc["X"].points_holding == 4
