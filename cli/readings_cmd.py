@@ -27,7 +27,8 @@ from motorde_cli.errors import print_error
 
 err = Console(stderr=True)
 PHASES = ("screening", "followup", "fit")
-RANK_BY = ["fit_loss", "fid_log_mean", "stat_C1", "stat_C2", "stat_C3", "stat_C4", "stat_C5", "stat_C6"]
+# responses that rank the factors for the follow-up; in each block only the ones that vary count
+RANK_BY = ["fit_loss", "fid_log_mean", "stat_C1", "stat_C2", "stat_C3", "stat_C4", "stat_C5", "stat_C6", "stat_D1"]
 
 
 def _say(msg: str) -> None:
@@ -38,7 +39,7 @@ def design_rows(study, points, scores: dict[str, dict]) -> pd.DataFrame:
     rows = []
     for p in points:
         levels = p.levels(study)
-        rows.append({"point": p.id, "phase": p.phase,
+        rows.append({"point": p.id, "phase": p.phase, "block": p.block,
                      "seeds": " ".join(f"{e}={n}" for e, n in p.seeds.items()), **levels,
                      **{f"code_{f.name}": p.coded[f.name] for f in study.factors}, **scores[p.id]})
     return pd.DataFrame(rows)
@@ -103,26 +104,37 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
     written: dict[str, Path] = {}
 
     pts = [exr.baseline_point(study)] + exr.screening_points(study)
-    say(f"screening: {len(pts) - 1} points of a {study.design} design over {len(factors)} factors, plus the "
-        f"default reading; seeds " + ", ".join(f"{e} {n}" for e, n in study.seeds.items()))
+    groups = exr.blocks(study)
+    say(f"screening: {len(pts) - 1} points ({', '.join(f'{b}: {len(n)} factors' for b, n in groups.items())}; "
+        f"{study.design}) plus the default reading; seeds " + ", ".join(f"{e} {n}" for e, n in study.seeds.items()))
     rep = exr.run_design(study, pts, exec_cfg, progress=progress)
     say(f"screening: {rep.executed} run(s) executed, {rep.skipped} cached ({rep.wall_seconds:.1f} s)")
     scores = score_points(study, pts)
     design = design_rows(study, pts, scores)
     responses = ana.responses_of(design)
-    eff = ana.main_effects(design, factors, responses, phase="screening")
+
+    def block_effects(d: pd.DataFrame, phase: str, names_of: dict[str, list[str]]) -> pd.DataFrame:
+        parts = [ana.main_effects(d[d["block"] == b], names, responses, phase=phase) for b, names in names_of.items()]
+        return pd.concat(parts, ignore_index=True)
+
+    eff = block_effects(design, "screening", groups)
     if until != "screening":
-        top = ana.rank_factors(eff, design[design["phase"] == "screening"],
-                               [r for r in RANK_BY if r in responses])[:study.followup_factors]
-        others = ana.better_levels(eff) if study.followup_others == "best" else {}
-        fpts = exr.followup_points(study, top, others)
-        say(f"follow-up: full factorial on {', '.join(top)} ({len(fpts)} points)")
+        tops: dict[str, list[str]] = {}
+        fpts = []
+        for b, names in groups.items():
+            scr = design[(design["phase"] == "screening") & (design["block"] == b)]
+            e_b = eff[eff["factor"].isin(names)]
+            tops[b] = ana.rank_factors(e_b, scr, [r for r in RANK_BY if r in responses])[:study.followup_factors]
+            others = ana.better_levels(e_b) if study.followup_others == "best" else {}
+            fpts += exr.followup_points(study, tops[b], others, b)
+        say("follow-up: full factorials on " + "; ".join(f"{b}: {', '.join(t)}" for b, t in tops.items())
+            + f" ({len(fpts)} points)")
         rep = exr.run_design(study, fpts, exec_cfg, progress=progress)
         say(f"follow-up: {rep.executed} run(s) executed, {rep.skipped} cached ({rep.wall_seconds:.1f} s)")
         scores.update(score_points(study, fpts))
         pts += fpts
         design = design_rows(study, pts, scores)
-        eff = pd.concat([eff, ana.main_effects(design, top, responses, phase="followup")], ignore_index=True)
+        eff = pd.concat([eff, block_effects(design, "followup", tops)], ignore_index=True)
     out = study.out
     out.mkdir(parents=True, exist_ok=True)
     design.to_csv(out / "design.csv", index=False)

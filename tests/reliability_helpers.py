@@ -63,9 +63,11 @@ def result_columns(df: pd.DataFrame) -> pd.DataFrame:
 
 def tiny_study(folder: Path, factors: list[str] | None = None, seeds: int = 2, followup: int = 2,
                variants: tuple[str, ...] = ("current-to-rand/1", "rand/2/dir"), followup_seeds: int | None = None,
-               **extra) -> Path:
+               cvt_factors: list[str] | None = None, **extra) -> Path:
     """A reading study over tiny copies of configs/exp1-4 (2 variants, t_final 0.15 s, G_max 3,
-    numpy engine) with the named factors of configs/readings/study.yaml; outputs under ``folder``."""
+    numpy engine) with the named factors of configs/readings/study.yaml; outputs under ``folder``.
+    ``cvt_factors``: also the CVT goal-attainment runs (Table II and the single-objective optima)
+    and these factors."""
     root = Path(__file__).resolve().parents[1]
     folder.mkdir(parents=True, exist_ok=True)
     for e in ("exp1", "exp2", "exp3", "exp4"):
@@ -75,11 +77,23 @@ def tiny_study(folder: Path, factors: list[str] | None = None, seeds: int = 2, f
                 a["variants"] = [v for v in a["variants"] if v["name"] in variants]
         write_config(folder / f"{e}.yaml", raw)
     study = yaml.safe_load((root / "configs" / "readings" / "study.yaml").read_text())
-    names = factors or ["survival", "filter_kind"]
-    study.update({"experiments": {e: f"{e}.yaml" for e in ("exp1", "exp2", "exp3", "exp4")},
+    names = (factors or ["survival", "filter_kind"]) + list(cvt_factors or [])
+    exps = {e: f"{e}.yaml" for e in ("exp1", "exp2", "exp3", "exp4")}
+    if cvt_factors:
+        raw = yaml.safe_load((root / "configs" / "cvt_goal_attainment.yaml").read_text())
+        raw["algorithms"][0]["protocols"] = ["table_II", "single_objective"]  # the CVT report needs both
+        raw["plant"]["t_final"], raw["goal_attainment"]["maxiter"] = 2.0, 15   # small, not the paper's
+        write_config(folder / "cvt.yaml", raw)
+        exps["cvt"] = "cvt.yaml"
+
+    def per_exp(n: int):
+        return {e: (1 if e == "cvt" else n) for e in exps}
+
+    study.update({"experiments": exps,
                   "set": {"plant.t_final": 0.15, "optimiser.G_max": 3, "optimiser.engine": "numpy"},
-                  "seeds": seeds, "out": str(folder / "readings"),
+                  "seeds": per_exp(seeds), "out": str(folder / "readings"),
                   "fit": {"reading": "paper_fit.yaml", "out": str(folder / "paper_fit"), "seeds": seeds + 1},
                   "factors": [f for f in study["factors"] if f["name"] in names],
-                  "followup": {"factors": followup, "others": "best", "seeds": followup_seeds or seeds}, **extra})
+                  "followup": {"factors": followup, "others": "best", "seeds": per_exp(followup_seeds or seeds)},
+                  **extra})
     return write_config(folder / "study.yaml", study)

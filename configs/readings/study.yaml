@@ -8,22 +8,23 @@ out: results/readings
 # but no signed-rank test of 5 pairs can reach C1-C2's p < 0.001 (it needs >= 11 pairs) or C3's
 # p < 0.01 (>= 8): the claims module calls those untestable. The follow-up points, where one-factor
 # pairs decide the claims, run enough seeds for every test.
-seeds: 5
+seeds: {exp1: 5, exp2: 5, exp3: 5, exp4: 5, cvt: 1}   # goal attainment is deterministic
 experiments:                   # paths relative to this file
   exp1: ../exp1.yaml
   exp2: ../exp2.yaml
   exp3: ../exp3.yaml
   exp4: ../exp4.yaml
-  # claim D1 (CVT start sensitivity): add the goal-attainment runs and the SQP reading factors
-  # (experiments: [cvt]) once they are config options (issue 11):
-  # cvt: ../cvt_goal_attainment.yaml
-set: {}                        # dotted keys put into every experiment of every point (tests use this)
+  cvt: ../cvt_goal_attainment.yaml    # claim D1 (CVT start sensitivity): the SQP reading factors
+set: {}                        # dotted keys put into every experiment of the first one's family (tests use this)
+# Factors form one block per family: the DC-motor factors (Exp 1-4) and the CVT ones change
+# different experiments, so each block has its own screening and follow-up, the other block at
+# its defaults (whose runs are then shared with the default reading).
 screening:
-  design: plackett_burman      # pyDOE3.pbdesign: 20 points for 16-19 factors
+  design: plackett_burman      # pyDOE3.pbdesign: 20 points for the 18 DC factors, 8 for the 6 CVT ones
 followup:
-  factors: 4                   # full factorial (2^4 = 16 points) on the largest standardised effects
+  factors: 4                   # per block, a full factorial (2^4 = 16 points) on the largest standardised effects
   others: best                 # the remaining factors at their lower-fit-loss level
-  seeds: {exp1: 11, exp2: 11, exp3: 11, exp4: 8}
+  seeds: {exp1: 11, exp2: 11, exp3: 11, exp4: 8, cvt: 1}
 fit:
   reading: paper_fit.yaml      # written here (beside this file) by the study
   out: results/paper_fit
@@ -99,3 +100,29 @@ factors:
   - name: clip_u
     key: plant.clip_u
     levels: [false, true]                # reading note 3: does the plant saturate u?
+  # --- CVT goal attainment (claim D1: 2 of 10 Table II starts converge); docs/reproduction-cvt.md
+  - name: cvt_ode_failure
+    key: goal_attainment.ode_failure
+    levels: [penalise, diverge]          # a failed simulation ends the run: the paper's "no result"
+    experiments: [cvt]
+  - name: cvt_gradients
+    key: goal_attainment.gradients
+    levels: [sensitivity, finite_difference]   # eqs. (28)-(29) as stated vs what a 2007 default would do
+    experiments: [cvt]
+  - name: cvt_scaling
+    key: goal_attainment.scaling
+    levels: [box, none]                  # an unscaled 2007 call
+    experiments: [cvt]
+  - name: cvt_box_bounds
+    key: goal_attainment.box_bounds
+    levels: [true, false]                # the paper states no box
+    experiments: [cvt]
+  - name: cvt_objective_space
+    key: goal_attainment.objective_space
+    levels: [normalised, printed]        # eq. (25) as printed: goals on the raw Phi
+    experiments: [cvt]
+  - name: cvt_matlab_limits
+    levels:                              # Matlab's default limits (MaxIter 400, TolFun 1e-6, MaxFunEvals 600)
+      - {goal_attainment.maxiter: 100, goal_attainment.ftol: 1.0e-8, goal_attainment.max_evaluations: null}
+      - {goal_attainment.maxiter: 400, goal_attainment.ftol: 1.0e-6, goal_attainment.max_evaluations: 600}
+    experiments: [cvt]

@@ -13,10 +13,12 @@ Scores of a point (columns of design.csv):
                            signed-rank test, +1 when Exp 1 wins every pair (Tables 6-8);
                     C5:    (rank of rand/2/dir - rank of current-to-rand/1) / (n - 1) in Exp 1,
                            +1 when current-to-rand/1 is best and rand/2/dir worst;
-                    C6:    fraction of NSGA-II runs exceeding the u bounds minus that of Exp 1.
-  fid_*             fidelity parts (issue 11, docs/statistics.md): median |log(ours/paper)| of
-                    mean |e| over the unflagged rows of Tables 2-5; Spearman of the variant
-                    order per table; median |log| of mean_nds; the number of C1-C6 reproduced.
+                    C6:    fraction of NSGA-II runs exceeding the u bounds minus that of Exp 1;
+                    D1:    the number of Table II goal-attainment runs that converge (CVT runs).
+  fid_*             the fidelity score's parts, from motorde.analysis.fidelity (docs/statistics.md):
+                    median |log(ours/paper)| of mean |e| over Tables 2-5 (fid_log_mean), the
+                    Spearman rho of the variant order per table, the median ours/paper of
+                    mean_nds (fid_nds_ratio), the number of C1-C6 reproduced.
   fit_loss          what the fitted reading minimises: the mean over the cells of Tables 2 and
                     3 (mean, std, best, worst, mean_nds; rows whose numbers are flagged as
                     damaged left out) of |log(ours/paper)|, each capped at log(100) and a
@@ -35,10 +37,9 @@ from typing import Iterable
 
 import numpy as np
 import pandas as pd
-from scipy import stats as sps
 
 from motorde.analysis import claims as claims_mod
-from motorde.analysis import published
+from motorde.analysis import fidelity, published
 
 DC_CLAIMS = ("C1", "C2", "C3", "C4", "C5", "C6")
 # the CVT start-sensitivity claim; the claims module of the CVT report names it
@@ -47,7 +48,7 @@ ALL_CLAIMS = DC_CLAIMS + tuple(CVT_CLAIM_IDS)
 LOG_CAP = math.log(100.0)
 WITHIN = (0.8, 1.25)
 FIT_COLUMNS = ("mean", "std", "best", "worst", "mean_nds")
-DAMAGED_FLAGS = {"best_above_worst", "std_garbled", "name_missing"}  # numbers unusable or row uncertain
+DAMAGED_FLAGS = fidelity.GARBLED_FLAGS  # numbers unusable or row uncertain: left out of the fit too
 N_BOOT = 100  # the A12 bootstrap CIs are not used by any claim; keep the scoring cheap
 
 
@@ -83,46 +84,27 @@ def _c6_stat(experiments: dict) -> float:
     return frac(experiments.get("exp4"), "nsga2") - frac(experiments.get("exp1"), "mde")
 
 
-def _spearman(ours: list[float], paper: list[float]) -> float:
-    pairs = [(o, p) for o, p in zip(ours, paper) if np.isfinite(o) and isinstance(p, (int, float))]
-    if len(pairs) < 2:
-        return float("nan")
-    a, b = np.array(pairs).T
-    if np.ptp(a) == 0 or np.ptp(b) == 0:
-        return float("nan")
-    return float(sps.spearmanr(a, b).statistic)
-
-
-def fidelity_parts(summaries: dict, verdicts: dict[str, str]) -> dict[str, float]:
-    """The fidelity parts, fit loss and Exp 1 count of one point (see the module docstring)."""
-    out: dict[str, float] = {}
-    logs_mean, logs_nds, fit_cells = [], [], []
+def fidelity_parts(summaries: dict, claim_rows: list[dict]) -> dict[str, float]:
+    """The fidelity parts (the fidelity module's score), the fit loss and the Exp 1 count of one
+    point (see the module docstring)."""
+    sc = fidelity.score(summaries, claim_rows)
+    out: dict[str, float] = {f"fid_spearman_{t}": rho for t, (rho, _) in sc["spearman"].items()}
+    out["fid_log_mean"] = sc["log_ratio"][0]
+    out["fid_nds_ratio"] = sc["nds_ratio"][0]
+    out["fid_claims_reproduced"] = float(sc["claims_reproduced"])
+    fit_cells = []
     within = 0
-    for tname in published.PERFORMANCE_TABLES:
+    for tname in ("table2", "table3"):
         pub = published.performance_table(tname)
-        ours, paper = [], []
         for row in pub["rows"]:
-            alg = row.get("algorithm", pub.get("algorithm", "mde"))
-            s = summaries.get((pub["experiment"], alg, row["variant"]))
-            damaged = bool(DAMAGED_FLAGS & set(row.get("flags", []) or []))
-            mean = s.mean if s is not None and s.n_runs else float("nan")
-            ours.append(mean)
-            paper.append(row["mean"])
-            if not damaged and s is not None and s.n_runs:  # rows without runs are not scored
-                logs_mean.append(_abslog(mean, row["mean"]))
-                if "mean_nds" in row:
-                    logs_nds.append(_abslog(s.mean_nds, row["mean_nds"]))
-            if tname in ("table2", "table3") and not damaged:
+            s = summaries.get((pub["experiment"], row.get("algorithm", pub.get("algorithm", "mde")), row["variant"]))
+            ran = s is not None and s.n_runs > 0
+            if not DAMAGED_FLAGS & set(row.get("flags", []) or []):
                 for col in FIT_COLUMNS:
-                    if col in row and row[col] is not None:
-                        val = getattr(s, col) if s is not None and s.n_runs else float("nan")
-                        fit_cells.append(_abslog(val, row[col]))
-            if tname == "table2" and np.isfinite(mean) and WITHIN[0] <= mean / row["mean"] <= WITHIN[1]:
+                    if row.get(col) is not None:
+                        fit_cells.append(_abslog(getattr(s, col) if ran else float("nan"), row[col]))
+            if tname == "table2" and ran and np.isfinite(s.mean) and WITHIN[0] <= s.mean / row["mean"] <= WITHIN[1]:
                 within += 1
-        out[f"fid_spearman_{tname}"] = _spearman(ours, paper)
-    out["fid_log_mean"] = float(np.median(logs_mean)) if logs_mean else float("nan")
-    out["fid_log_nds"] = float(np.median(logs_nds)) if logs_nds else float("nan")
-    out["fid_claims_reproduced"] = float(sum(verdicts.get(c) == claims_mod.REPRODUCED for c in DC_CLAIMS))
     out["fit_loss"] = float(np.mean(fit_cells)) if fit_cells else float("nan")
     out["exp1_within"] = float(within)
     return out
@@ -136,23 +118,24 @@ def score_point(results_dir: Path, scratch: Path | None = None, seeds: dict[str,
     ``scratch``: where the CVT report may write its tables (only when CVT runs are present; a
     temporary folder when None).
     """
-    from motorde.analysis import report
+    from motorde.analysis.dc_tables import comparisons, performance_tables
+    from motorde.analysis.results import load_results
 
     results_dir = Path(results_dir)
     warnings: list[str] = []
-    everything = report.load_results(results_dir, warnings)
+    everything = load_results(results_dir, warnings)
     for name, n in (seeds or {}).items():
         if name in everything:
             exp = everything[name]
             exp.runs = exp.runs[exp.runs["seed"] < n].reset_index(drop=True)
             exp.config = {**exp.config, "seeds": n}
     experiments = {k: v for k, v in everything.items() if v.family == "dc_motor"}
-    _, summaries = report.performance_tables(experiments)
-    comps = report.comparisons(experiments, n_boot=N_BOOT)
+    _, summaries = performance_tables(experiments)
+    comps = comparisons(experiments, n_boot=N_BOOT)
     rows = claims_mod.evaluate(experiments, summaries, comps)
     verdicts = {r["claim"]: r["verdict"] for r in rows}
     if any(v.family == "cvt" for v in everything.values()):
-        from motorde.analysis import cvt_report
+        from motorde.analysis import cvt_report  # the CVT claims come from its report
 
         import tempfile
 
@@ -164,14 +147,22 @@ def score_point(results_dir: Path, scratch: Path | None = None, seeds: dict[str,
             hit = next((r for r in cvt_rows if r.get("claim") in ids), None)
             if hit is not None:
                 verdicts[claim] = str(hit.get("verdict", claims_mod.NOT_TESTED))
+    out_d1 = None  # D1's statistic: Table II runs that converge (the paper: 2 of 10)
+    for exp in everything.values():
+        if out_d1 is None and exp.family == "cvt" and "converged" in exp.runs:
+            t2 = exp.runs[exp.runs["variant"].astype(str).str.startswith("table_II/")]
+            if len(t2):
+                out_d1 = float(t2["converged"].map(lambda v: str(v).strip().lower() in ("true", "1", "1.0")).sum())
     t8 = comps.get("table8", [])
     stats = {"C1": _rank_effect(comps.get("table6", [])), "C2": _rank_effect(comps.get("table7", [])),
              "C3": _rank_effect([c for c in t8 if c.against["algorithm"] == "nsga2"]),
              "C4": _rank_effect([c for c in t8 if c.against["algorithm"] == "pso"]),
              "C5": _c5_stat(summaries), "C6": _c6_stat(experiments)}
+    if out_d1 is not None:
+        stats["D1"] = out_d1
     out = {f"verdict_{c}": v for c, v in verdicts.items()}
     out.update({f"stat_{c}": v for c, v in stats.items()})
-    out.update(fidelity_parts(summaries, verdicts))
+    out.update(fidelity_parts(summaries, rows))
     return out
 
 
@@ -389,11 +380,12 @@ def comparison_table(paper_fit: Path, default: Path) -> pd.DataFrame:
     (``in fit``: the row was part of the fit), then the fidelity parts and the claim verdicts of
     both readings (``table`` = fidelity / claims)."""
     fit_score, def_score = score_point(Path(paper_fit)), score_point(Path(default))
-    from motorde.analysis import report
+    from motorde.analysis.dc_tables import performance_tables
+    from motorde.analysis.results import load_results
 
     def summaries(d: Path) -> dict:
-        ex = {k: v for k, v in report.load_results(Path(d), []).items() if v.family == "dc_motor"}
-        return report.performance_tables(ex)[1]
+        ex = {k: v for k, v in load_results(Path(d), []).items() if v.family == "dc_motor"}
+        return performance_tables(ex)[1]
 
     fit_s, def_s = summaries(paper_fit), summaries(default)
     rows = []

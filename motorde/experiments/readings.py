@@ -36,6 +36,7 @@ import numpy as np
 
 from motorde.core.errors import ConfigError, UserError
 from motorde.experiments.config import SweepPoint, _set_path, config_hash, load_yaml, resolve_points
+from motorde.experiments.overrides import load_with_base
 
 DESIGNS = ("plackett_burman", "fractional_factorial")
 OTHERS = ("best", "default")
@@ -47,13 +48,15 @@ class Factor:
     """One reading ambiguity with two levels (each a mapping of dotted config keys to values).
 
     ``experiments``: the names (keys of the study's ``experiments``) whose configs the factor is
-    put into; the others keep their default and share runs across the points.
+    put into (default: every experiment of the family of the study's first experiment); the
+    others keep their default and share runs across the points.
     """
 
     name: str
     levels: tuple[dict, dict]
     labels: tuple[str, str]
     experiments: tuple[str, ...]
+    block: str = "dc_motor"   # the family of its experiments: each block has its own designs
 
 
 @dataclass(frozen=True)
@@ -63,7 +66,8 @@ class Study:
     out: Path
     seeds: dict[str, int]                 # experiment -> seeds per point (baseline and screening)
     experiments: dict[str, Path]          # name -> config file
-    common: dict                          # dotted key -> value put into every experiment (``set:``)
+    common: dict                          # dotted key -> value (``set:``) put into the experiments of
+    common_experiments: tuple[str, ...]   # the first experiment's family (as a factor's default)
     factors: tuple[Factor, ...]
     design: str
     generators: str | None
@@ -85,6 +89,7 @@ class DesignPoint:
     phase: str                             # baseline | screening | followup
     coded: dict = field(default_factory=dict)
     seeds: dict = field(default_factory=dict)  # experiment -> seeds this point runs and is scored on
+    block: str = ""                        # the block whose factors this point varies ("" for the baseline)
 
     def levels(self, study: Study) -> dict[str, str]:
         return {f.name: f.labels[int(self.coded[f.name] > 0)] for f in study.factors}
@@ -107,7 +112,7 @@ def _label(value: Any) -> str:
     return str(value)
 
 
-def _factor(i: int, raw: Any, names: list[str]) -> Factor:
+def _factor(i: int, raw: Any, names: list[str], default_exps: list[str]) -> Factor:
     where = f"factors[{i}]"
     if not isinstance(raw, dict):
         raise ConfigError(where, raw, "a mapping with name, key (or mappings as levels), levels, experiments")
@@ -132,7 +137,7 @@ def _factor(i: int, raw: Any, names: list[str]) -> Factor:
         labels = tuple(",".join(f"{k}={_label(v)}" for k, v in lv.items()) for lv in levels)
     if maps[0] == maps[1]:
         raise ConfigError(f"{where}.levels", levels, "two different levels")
-    exps = raw.get("experiments", names)
+    exps = raw.get("experiments", default_exps)
     if not isinstance(exps, list) or not exps or any(e not in names for e in exps):
         raise ConfigError(f"{where}.experiments", exps, "a non-empty list of the study's experiments: "
                           + ", ".join(names))
@@ -175,7 +180,17 @@ def load_study(path: str | Path) -> Study:
     facs = raw.get("factors")
     if not isinstance(facs, list) or len(facs) < 2:
         raise ConfigError("factors", facs, "a list of at least two factors")
-    factors = tuple(_factor(i, f, list(experiments)) for i, f in enumerate(facs))
+    families = {e: str(load_yaml(p).get("family", "dc_motor")) for e, p in experiments.items()}
+    first = families[next(iter(experiments))]   # a factor without `experiments` acts on this family's
+    factors = []
+    for i, f in enumerate(facs):
+        fac = _factor(i, f, list(experiments), [e for e in experiments if families[e] == first])
+        fams = {families[e] for e in fac.experiments}
+        if len(fams) != 1:
+            raise ConfigError(f"factors[{i}].experiments", list(fac.experiments), "experiments of one family "
+                              "(a factor belongs to the block of its family)")
+        factors.append(Factor(fac.name, fac.levels, fac.labels, fac.experiments, fams.pop()))
+    factors = tuple(factors)
     seen = set()
     for f in factors:
         if f.name in seen:
@@ -192,9 +207,9 @@ def load_study(path: str | Path) -> Study:
                               "(one per factor, e.g. 'a b c ab ac bc abc')")
     fol = raw.get("followup", {}) or {}
     k = fol.get("factors", 4)
-    if not isinstance(k, int) or isinstance(k, bool) or not FOLLOWUP_MIN <= k <= min(FOLLOWUP_MAX, len(factors)):
-        raise ConfigError("followup.factors", k, f"an integer in [{FOLLOWUP_MIN}, "
-                          f"{min(FOLLOWUP_MAX, len(factors))}] (the factors of the full factorial)")
+    if not isinstance(k, int) or isinstance(k, bool) or not FOLLOWUP_MIN <= k <= FOLLOWUP_MAX:
+        raise ConfigError("followup.factors", k, f"an integer in [{FOLLOWUP_MIN}, {FOLLOWUP_MAX}] (the factors "
+                          "of each block's full factorial; a block with fewer factors takes them all)")
     others = fol.get("others", "best")
     if others not in OTHERS:
         raise ConfigError("followup.others", others, ", ".join(OTHERS))
@@ -205,19 +220,34 @@ def load_study(path: str | Path) -> Study:
         raise ConfigError("fit.seeds", fit_seeds, "a positive number of seeds")
     out = Path(str(raw.get("out", "results/readings")))
     fit_out = Path(str(fit.get("out", "results/paper_fit")))
-    return Study(path, name, out, seeds, experiments, common, factors, design, gens, k, others, fol_seeds,
+    common_exps = tuple(e for e in experiments if families[e] == first)
+    return Study(path, name, out, seeds, experiments, common, common_exps, factors, design, gens, k, others, fol_seeds,
                  path.parent / str(fit.get("reading", "paper_fit.yaml")), fit_out,
                  Path(str(fit.get("report", fit_out / "report"))), fit_seeds, str(raw.get("description", "")))
 
 
 # --- designs (the matrices come from pyDOE3; nothing here builds one by hand) ----------------------
 
-def screening_matrix(study: Study) -> np.ndarray:
-    """(n_points, n_factors) array of -1/+1: Plackett-Burman (rows: the multiple of 4 above the
-    number of factors) or the fractional factorial of ``screening.generators``."""
+PREFIX = {"dc_motor": ("s", "f"), "cvt": ("c", "g")}  # point ids: screening, follow-up per block
+
+
+def blocks(study: Study) -> dict[str, list[str]]:
+    """{block: its factor names}, in the study's order. Factors of different blocks change
+    different experiments, so each block gets its own designs and the other blocks' factors stay
+    at their defaults (those experiments then share the default reading's runs)."""
+    out: dict[str, list[str]] = {}
+    for f in study.factors:
+        out.setdefault(f.block, []).append(f.name)
+    return out
+
+
+def screening_matrix(study: Study, n: int) -> np.ndarray:
+    """(points, n) array of -1/+1 for n factors: Plackett-Burman (rows: the multiple of 4 above
+    n) or the fractional factorial of ``screening.generators``; one factor: both levels."""
     import pyDOE3
 
-    n = len(study.factors)
+    if n == 1:
+        return full_factorial(1)
     if study.design == "plackett_burman":
         m = pyDOE3.pbdesign(n)
     else:
@@ -236,26 +266,41 @@ def baseline_point(study: Study) -> DesignPoint:
     return DesignPoint("default", "baseline", {f.name: -1 for f in study.factors}, dict(study.seeds))
 
 
+def _prefix(block: str, phase: int) -> str:
+    return PREFIX.get(block, (f"{block}-s", f"{block}-f"))[phase]
+
+
 def screening_points(study: Study) -> list[DesignPoint]:
-    m = screening_matrix(study)
-    width = len(str(len(m)))
-    return [DesignPoint(f"s{i + 1:0{width}d}", "screening", {f.name: int(m[i, j]) for j, f in enumerate(study.factors)},
-                        dict(study.seeds)) for i in range(len(m))]
+    pts = []
+    for block, names in blocks(study).items():
+        if study.design == "fractional_factorial" and len(blocks(study)) > 1:
+            raise ConfigError("screening.design", study.design, "plackett_burman when the factors form more than one "
+                              "block (the generators name every factor)")
+        m = screening_matrix(study, len(names))
+        width = len(str(len(m)))
+        for i in range(len(m)):
+            coded = {f.name: -1 for f in study.factors}
+            coded.update({n: int(m[i, j]) for j, n in enumerate(names)})
+            pts.append(DesignPoint(f"{_prefix(block, 0)}{i + 1:0{width}d}", "screening", coded, dict(study.seeds), block))
+    return pts
 
 
-def followup_points(study: Study, top: list[str], others: dict[str, int]) -> list[DesignPoint]:
-    """The full factorial on ``top`` (factor names), every other factor at ``others[name]``."""
+def followup_points(study: Study, top: list[str], others: dict[str, int], block: str = "dc_motor") -> list[DesignPoint]:
+    """The full factorial on ``top`` (factor names of ``block``); the block's other factors at
+    ``others[name]`` (default -1), every other block's at -1."""
     names = [f.name for f in study.factors]
-    bad = [t for t in top if t not in names]
+    bad = [t for t in top if t not in blocks(study).get(block, [])]
     if bad:
-        raise UserError(f"follow-up factor {bad[0]!r} is not a factor of the study")
+        raise UserError(f"follow-up factor {bad[0]!r} is not a factor of block {block}")
     m = full_factorial(len(top))
     width = len(str(len(m)))
+    mine = set(blocks(study)[block])
     pts = []
     for i, row in enumerate(m):
-        coded = {n: int(others.get(n, -1)) for n in names}
+        coded = {n: (int(others.get(n, -1)) if n in mine else -1) for n in names}
         coded.update({t: int(v) for t, v in zip(top, row)})
-        pts.append(DesignPoint(f"f{i + 1:0{width}d}", "followup", coded, dict(study.followup_seeds)))
+        pts.append(DesignPoint(f"{_prefix(block, 1)}{i + 1:0{width}d}", "followup", coded,
+                               dict(study.followup_seeds), block))
     return pts
 
 
@@ -263,7 +308,7 @@ def followup_points(study: Study, top: list[str], others: dict[str, int]) -> lis
 
 def overrides(study: Study, point: DesignPoint, experiment: str) -> dict[str, Any]:
     """The dotted-key overrides ``point`` puts into ``experiment`` (the study's ``set:`` first)."""
-    out = dict(study.common)
+    out = dict(study.common) if experiment in study.common_experiments else {}
     for f in study.factors:
         if experiment in f.experiments:
             out.update(f.levels[int(point.coded[f.name] > 0)])
@@ -272,7 +317,7 @@ def overrides(study: Study, point: DesignPoint, experiment: str) -> dict[str, An
 
 def experiment_config(study: Study, experiment: str, values: dict[str, Any], seeds: int, out: Path) -> dict:
     """The resolved config of ``experiment`` with ``values`` set (validated like a config file)."""
-    raw = copy.deepcopy(load_yaml(study.experiments[experiment]))
+    raw = copy.deepcopy(load_with_base(study.experiments[experiment]))
     raw.pop("sweep", None)
     raw["experiment"] = experiment
     for key, value in values.items():
@@ -368,7 +413,8 @@ def fit_configs(study: Study, values: dict[str, Any]) -> list[SweepPoint]:
     for e, path in study.experiments.items():
         if load_yaml(path).get("family", "dc_motor") != "dc_motor":
             continue
-        cfg = experiment_config(study, e, {**study.common, **values}, study.fit_seeds, study.fit_out)
+        common = study.common if e in study.common_experiments else {}
+        cfg = experiment_config(study, e, {**common, **values}, study.fit_seeds, study.fit_out)
         pts.append(SweepPoint(e, {}, cfg))
     return pts
 
@@ -395,8 +441,13 @@ def plan_counts(study: Study) -> dict[str, dict[str, int]]:
 
     scr = count_runs(study, [baseline_point(study)] + screening_points(study))
     one = count_runs(study, [DesignPoint("f", "followup", baseline_point(study).coded, dict(study.followup_seeds))])
-    n_f = 2 ** study.followup_factors
+    fol = {e: 0 for e in study.experiments}
+    for block, names in blocks(study).items():
+        n_f = 2 ** min(study.followup_factors, len(names))
+        touched = {e for f in study.factors if f.block == block for e in f.experiments}
+        for e in touched:
+            fol[e] += one[e] * n_f
     fit = {e: 0 for e in study.experiments}
     for sp in fit_configs(study, {}):
         fit[sp.name] = len(expand(sp.cfg))
-    return {"screening": scr, "followup (at most)": {e: n * n_f for e, n in one.items()}, "fit": fit}
+    return {"screening": scr, "followup (at most)": fol, "fit": fit}

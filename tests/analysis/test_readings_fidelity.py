@@ -1,4 +1,5 @@
-"""Fidelity parts and fit loss on constructed summaries: the paper itself, and the paper doubled."""
+"""The fit loss (and the fidelity parts it is reported with) on constructed summaries: the paper
+itself, the paper doubled, a missing variant."""
 from __future__ import annotations
 
 import math
@@ -22,14 +23,14 @@ def _summaries(scale: float) -> dict:
 
 
 def test_the_papers_own_values_score_perfectly():
-    f = fidelity_parts(_summaries(1.0), {"C1": "reproduced"})
-    assert f["fit_loss"] == 0.0 and f["fid_log_mean"] == 0.0 and f["fid_log_nds"] == 0.0
+    f = fidelity_parts(_summaries(1.0), [{"claim": "C1", "verdict": "reproduced"}])
+    assert f["fit_loss"] == 0.0 and f["fid_log_mean"] == 0.0 and f["fid_nds_ratio"] == 1.0
     assert f["exp1_within"] == 9 and f["fid_claims_reproduced"] == 1
     assert all(math.isclose(f[f"fid_spearman_{t}"], 1.0) for t in ("table2", "table3", "table4", "table5"))
 
 
 def test_doubled_values_cost_log_2_per_cell_and_keep_the_order():
-    f = fidelity_parts(_summaries(2.0), {})
+    f = fidelity_parts(_summaries(2.0), [])
     assert math.isclose(f["fit_loss"], math.log(2)) and math.isclose(f["fid_log_mean"], math.log(2))
     assert f["exp1_within"] == 0 and math.isclose(f["fid_spearman_table2"], 1.0)
 
@@ -40,5 +41,5 @@ def test_a_missing_variant_costs_the_cap_in_the_fit():
     cells = sum(1 for t in ("table2", "table3") for r in published.performance_table(t)["rows"]
                 if not DAMAGED_FLAGS & set(r.get("flags", []) or [])
                 for c in ("mean", "std", "best", "worst", "mean_nds") if c in r)
-    f = fidelity_parts(s, {})
+    f = fidelity_parts(s, [])
     assert math.isclose(f["fit_loss"], 5 * math.log(100) / cells)   # its 5 cells at the log(100) cap

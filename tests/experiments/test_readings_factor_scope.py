@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from motorde.experiments import readings
+from motorde.experiments.config import load_yaml
 from motorde.experiments.families import get_family
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -22,7 +23,10 @@ SMALL = {"plant.t_final": 0.15, "optimiser.G_max": 3, "optimiser.engine": "numpy
 VARIANT = "current-to-rand/1"
 UNCOMPARED = ("wall_seconds",)
 
-OMITTED = [(f.name, e) for f in STUDY.factors for e in STUDY.experiments if e not in f.experiments]
+# within a family: another family's experiments do not have the factor's keys at all
+FAMILY = {e: str(load_yaml(p).get("family", "dc_motor")) for e, p in STUDY.experiments.items()}
+OMITTED = [(f.name, e) for f in STUDY.factors for e in STUDY.experiments
+           if e not in f.experiments and FAMILY[e] == f.block]
 
 
 def _runs(experiment: str, values: dict, **small) -> list:
