@@ -32,7 +32,8 @@ fit:
   seeds: 30
 
 # Each factor: two levels, the literal default first. `experiments` lists the experiments the
-# factor can change; the others keep their config and share their runs across points (the
+# factor can change (default: those whose family has its keys, when that is one family); the
+# others keep their config and share their runs across points (the
 # omissions are checked by tests/experiments/test_readings_factor_scope.py). Left out: the
 # unstable levels (controller.timing: delayed, controller.acceleration: difference,
 # memory.reevaluate: false all diverge, docs/ablations/exp1_dc_options.md) and decision.rule,
@@ -49,6 +50,7 @@ factors:
   - name: violation_measure
     key: optimiser.violation_measure
     levels: [magnitude, count]           # reading note 4
+    experiments: [exp1, exp2, exp3, exp4]  # (the CVT family has this key too)
   - name: filter_kind
     key: filter.kind
     levels: [ema, two_tap]               # reading note 8: the low-pass reading vs eq. (28) as printed

@@ -48,8 +48,8 @@ class Factor:
     """One reading ambiguity with two levels (each a mapping of dotted config keys to values).
 
     ``experiments``: the names (keys of the study's ``experiments``) whose configs the factor is
-    put into (default: every experiment of the family of the study's first experiment); the
-    others keep their default and share runs across the points.
+    put into (default: every experiment whose family has the factor's keys, when that is one
+    family); the others keep their default and share runs across the points.
     """
 
     name: str
@@ -66,8 +66,8 @@ class Study:
     out: Path
     seeds: dict[str, int]                 # experiment -> seeds per point (baseline and screening)
     experiments: dict[str, Path]          # name -> config file
-    common: dict                          # dotted key -> value (``set:``) put into the experiments of
-    common_experiments: tuple[str, ...]   # the first experiment's family (as a factor's default)
+    common: dict                          # dotted key -> value (``set:``) put into the experiments
+    common_experiments: tuple[str, ...]   # whose family has all those keys
     factors: tuple[Factor, ...]
     design: str
     generators: str | None
@@ -112,7 +112,7 @@ def _label(value: Any) -> str:
     return str(value)
 
 
-def _factor(i: int, raw: Any, names: list[str], default_exps: list[str]) -> Factor:
+def _factor(i: int, raw: Any, names: list[str], default_exps: list[str], families: dict[str, str]) -> Factor:
     where = f"factors[{i}]"
     if not isinstance(raw, dict):
         raise ConfigError(where, raw, "a mapping with name, key (or mappings as levels), levels, experiments")
@@ -137,6 +137,13 @@ def _factor(i: int, raw: Any, names: list[str], default_exps: list[str]) -> Fact
         labels = tuple(",".join(f"{k}={_label(v)}" for k, v in lv.items()) for lv in levels)
     if maps[0] == maps[1]:
         raise ConfigError(f"{where}.levels", levels, "two different levels")
+    if "experiments" not in raw and not default_exps:
+        bad = f"{where}.key" if key is not None else f"{where}.levels"
+        raise ConfigError(bad, key if key is not None else levels, "config keys of the study's experiments "
+                          "(`motorde options FAMILY` lists them)")
+    if "experiments" not in raw and len({families[e] for e in default_exps}) > 1:
+        raise ConfigError(f"{where}.experiments", "(missing)", "the experiments the factor changes: its keys "
+                          "exist in more than one family (" + ", ".join(default_exps) + ")")
     exps = raw.get("experiments", default_exps)
     if not isinstance(exps, list) or not exps or any(e not in names for e in exps):
         raise ConfigError(f"{where}.experiments", exps, "a non-empty list of the study's experiments: "
@@ -153,6 +160,28 @@ def _seeds(value: Any, where: str, names: list[str]) -> dict[str, int]:
         return {e: value[e] for e in names}
     raise ConfigError(where, value, "a positive number of seeds, or a mapping of every experiment ("
                       + ", ".join(names) + ") to one")
+
+
+def _family_has(family: str, key: str) -> bool:
+    """Whether ``key`` is a config key of ``family`` (as a sweep would accept it)."""
+    from motorde.experiments.config import FAMILY_MODULES, canonical_sweep_key, common_schema
+    from motorde.experiments.families import get_family
+
+    try:
+        canonical_sweep_key(key, {**common_schema(tuple(FAMILY_MODULES)), **get_family(family).SCHEMA})
+    except ConfigError:
+        return False
+    return True
+
+
+def _section(raw: dict, name: str, known: set[str]) -> dict:
+    sec = raw.get(name, {}) or {}
+    if not isinstance(sec, dict):
+        raise ConfigError(name, sec, "a mapping with keys " + ", ".join(sorted(known)))
+    unknown = sorted(set(sec) - known)
+    if unknown:
+        raise ConfigError(f"{name}.{unknown[0]}", sec[unknown[0]], "one of " + ", ".join(sorted(known)))
+    return sec
 
 
 def load_study(path: str | Path) -> Study:
@@ -176,15 +205,21 @@ def load_study(path: str | Path) -> Study:
     seeds = _seeds(raw.get("seeds", 5), "seeds", list(experiments))
     common = raw.get("set", {}) or {}
     if not isinstance(common, dict):
-        raise ConfigError("set", common, "a mapping of dotted keys to values applied to every experiment")
+        raise ConfigError("set", common, "a mapping of dotted keys to values (put into every experiment whose "
+                          "family has them)")
     facs = raw.get("factors")
     if not isinstance(facs, list) or len(facs) < 2:
         raise ConfigError("factors", facs, "a list of at least two factors")
-    families = {e: str(load_yaml(p).get("family", "dc_motor")) for e, p in experiments.items()}
-    first = families[next(iter(experiments))]   # a factor without `experiments` acts on this family's
+    families = {e: str(load_with_base(p).get("family", "dc_motor")) for e, p in experiments.items()}
+
+    def having(keys) -> list[str]:  # the experiments whose family has every key
+        return [e for e in experiments if all(_family_has(families[e], k) for k in keys)]
+
     factors = []
     for i, f in enumerate(facs):
-        fac = _factor(i, f, list(experiments), [e for e in experiments if families[e] == first])
+        keys = [f["key"]] if isinstance(f, dict) and isinstance(f.get("key"), str) else \
+            [k for lv in (f.get("levels") or []) if isinstance(lv, dict) for k in lv] if isinstance(f, dict) else []
+        fac = _factor(i, f, list(experiments), having(keys), families)
         fams = {families[e] for e in fac.experiments}
         if len(fams) != 1:
             raise ConfigError(f"factors[{i}].experiments", list(fac.experiments), "experiments of one family "
@@ -196,7 +231,7 @@ def load_study(path: str | Path) -> Study:
         if f.name in seen:
             raise ConfigError("factors", f.name, "distinct factor names")
         seen.add(f.name)
-    scr = raw.get("screening", {}) or {}
+    scr = _section(raw, "screening", {"design", "generators"})
     design = scr.get("design", "plackett_burman")
     if design not in DESIGNS:
         raise ConfigError("screening.design", design, ", ".join(DESIGNS))
@@ -205,7 +240,7 @@ def load_study(path: str | Path) -> Study:
         if not isinstance(gens, str) or len(gens.split()) != len(factors):
             raise ConfigError("screening.generators", gens, f"a generator string of {len(factors)} words "
                               "(one per factor, e.g. 'a b c ab ac bc abc')")
-    fol = raw.get("followup", {}) or {}
+    fol = _section(raw, "followup", {"factors", "others", "seeds"})
     k = fol.get("factors", 4)
     if not isinstance(k, int) or isinstance(k, bool) or not FOLLOWUP_MIN <= k <= FOLLOWUP_MAX:
         raise ConfigError("followup.factors", k, f"an integer in [{FOLLOWUP_MIN}, {FOLLOWUP_MAX}] (the factors "
@@ -214,13 +249,18 @@ def load_study(path: str | Path) -> Study:
     if others not in OTHERS:
         raise ConfigError("followup.others", others, ", ".join(OTHERS))
     fol_seeds = _seeds(fol.get("seeds", raw.get("seeds", 5)), "followup.seeds", list(experiments))
-    fit = raw.get("fit", {}) or {}
+    fit = _section(raw, "fit", {"reading", "out", "report", "seeds"})
+    for key in ("reading", "out", "report"):
+        if key in fit and not (isinstance(fit[key], str) and fit[key]):
+            raise ConfigError(f"fit.{key}", fit[key], "a path")
     fit_seeds = fit.get("seeds", 30)
     if not isinstance(fit_seeds, int) or isinstance(fit_seeds, bool) or fit_seeds < 1:
         raise ConfigError("fit.seeds", fit_seeds, "a positive number of seeds")
-    out = Path(str(raw.get("out", "results/readings")))
+    if not isinstance(raw.get("out", "results/readings"), str):
+        raise ConfigError("out", raw["out"], "a folder path")
+    out = Path(raw.get("out", "results/readings"))
     fit_out = Path(str(fit.get("out", "results/paper_fit")))
-    common_exps = tuple(e for e in experiments if families[e] == first)
+    common_exps = tuple(having(list(common)))
     return Study(path, name, out, seeds, experiments, common, common_exps, factors, design, gens, k, others, fol_seeds,
                  path.parent / str(fit.get("reading", "paper_fit.yaml")), fit_out,
                  Path(str(fit.get("report", fit_out / "report"))), fit_seeds, str(raw.get("description", "")))
@@ -411,7 +451,7 @@ def fit_configs(study: Study, values: dict[str, Any]) -> list[SweepPoint]:
     (one runs.csv per experiment, laid out as ``make reproduce`` lays out results/)."""
     pts = []
     for e, path in study.experiments.items():
-        if load_yaml(path).get("family", "dc_motor") != "dc_motor":
+        if load_with_base(path).get("family", "dc_motor") != "dc_motor":
             continue
         common = study.common if e in study.common_experiments else {}
         cfg = experiment_config(study, e, {**common, **values}, study.fit_seeds, study.fit_out)
