@@ -15,7 +15,7 @@ experiments:                   # paths relative to this file
   exp3: ../exp3.yaml
   exp4: ../exp4.yaml
   cvt: ../cvt_goal_attainment.yaml    # claim D1 (CVT start sensitivity): the SQP reading factors
-set: {}                        # dotted keys put into every experiment of the first one's family (tests use this)
+set: {}                        # dotted keys put into every experiment whose family has them (tests use this)
 # Factors form one block per family: the DC-motor factors (Exp 1-4) and the CVT ones change
 # different experiments, so each block has its own screening and follow-up, the other block at
 # its defaults (whose runs are then shared with the default reading).
