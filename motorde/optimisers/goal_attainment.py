@@ -1,19 +1,21 @@
-"""Goal attainment, eqs. (24)-(25), solved by SQP with BFGS updates (scipy SLSQP).
+"""Goal attainment, CVT eqs. (24)-(25), solved by SQP with BFGS updates (scipy SLSQP).
 
     min_{p, lambda} lambda  s.t.  g(p) <= 0,  Phi_i(p)/W_i - w_i lambda - Phi_i^d <= 0.
 
-Variables are scaled to the box, v = (p - lower)/(upper - lower), because p mixes teeth
-(~30) and metres (~0.002) and SLSQP's line search and BFGS update are not scale-invariant.
+By default variables are scaled to the box, v = (p - lower)/(upper - lower), because p mixes
+teeth (~30) and metres (~0.002) and SLSQP's line search and BFGS update are not scale-invariant.
 Constraint rows are divided by CONSTRAINT_SCALE for the same reason. Gradients of Phi come
-from the sensitivity equations (28)-(29) (:meth:`CVTProblem.gradient`); those of g are
-analytic.
+from the sensitivity equations, CVT eqs. (28)-(29) (:meth:`CVTProblem.gradient`); those of g are
+analytic. :class:`SQPSettings` holds the other readings of a 2007 SQP run (no scaling, no box,
+finite differences, Matlab's limits, an ODE failure ending the run).
 
 Outcome (docs/reproduction-cvt.md, "converged / diverged", fixed before any run):
   converged  SLSQP exit mode 0 ("Optimization terminated successfully") AND the final p
              satisfies every g_k <= tol_feas * scale_k and both goal constraints within
              tol_feas, with finite objectives;
   diverged   anything else: iteration limit, line-search failure, incompatible constraints,
-             non-finite simulation, or a "successful" exit at an infeasible point.
+             non-finite simulation, or a "successful" exit at an infeasible point; under the
+             readings also an ODE failure (status -1) or the evaluation limit (status -2).
 """
 from __future__ import annotations
 
@@ -57,7 +59,7 @@ class SQPSettings:
     ode_failure: ``penalise`` (a non-finite simulation becomes a large constraint value and a
       zero gradient; the line search backs off) or ``diverge`` (the first such iterate ends the
       run, the paper's "could not provide any result").
-    gradients: ``sensitivity`` (eqs. 28-29, jump terms of theta_R ignored) or
+    gradients: ``sensitivity`` (CVT eqs. 28-29, jump terms of theta_R ignored) or
       ``finite_difference`` (forward differences with Matlab's step rule; they see the theta_R
       jumps).
     scaling: ``box`` (SLSQP on v = (p - lower)/(upper - lower)) or ``none`` (on p itself, as a
@@ -150,7 +152,7 @@ def _finite_or(x: np.ndarray, big: float = 1e6) -> np.ndarray:
 
 def _solve(problem: CVTProblem, p0: np.ndarray, objective: str, weights: np.ndarray | None,
            goals: np.ndarray, settings: SQPSettings) -> GAResult:
-    """objective: "goal" (eqs. 24-25) or "phi1"/"phi2" (single-objective optima giving W)."""
+    """objective: "goal" (CVT eqs. 24-25) or "phi1"/"phi2" (single-objective optima giving W)."""
     st = settings
     if st.scaling == "box":
         lo, hi = problem.lower, problem.upper
@@ -230,10 +232,10 @@ def _solve(problem: CVTProblem, p0: np.ndarray, objective: str, weights: np.ndar
 def goal_attainment(problem: CVTProblem, p0: np.ndarray, weights: np.ndarray,
                     goals: np.ndarray = np.ones(2), maxiter: int = 100, ftol: float = 1e-8,
                     tol_feas: float = 1e-6, settings: SQPSettings | None = None) -> GAResult:
-    """Eqs. (24)-(25) from start p0 (6,) with scattering vector ``weights`` (2,).
+    """CVT eqs. (24)-(25) from start p0 (6,) with scattering vector ``weights`` (2,).
 
     ``goals`` live in the problem's units: Phi/W (goals [1, 1]) for a ``normalised`` problem, the
-    reading this project uses; raw Phi for an un-normalised one (eq. 25 as printed, with the
+    reading this project uses; raw Phi for an un-normalised one (CVT eq. 25 as printed, with the
     printed Phi^d = [1, 1]). ``settings`` (when given) replaces maxiter, ftol and tol_feas.
     """
     st = settings if settings is not None else SQPSettings(maxiter, ftol, tol_feas)
