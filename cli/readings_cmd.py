@@ -45,12 +45,11 @@ def design_rows(study, points, scores: dict[str, dict]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def score_points(study, points) -> dict[str, dict]:
+def score_points(study, points, cvt_cache: dict | None = None) -> dict[str, dict]:
     from motorde.analysis.readings import score_point
     from motorde.experiments.readings import point_dir
 
-    return {p.id: score_point(point_dir(study, p), scratch=study.out / "scores" / p.id, seeds=p.seeds)
-            for p in points}
+    return {p.id: score_point(point_dir(study, p), seeds=p.seeds, cvt_cache=cvt_cache) for p in points}
 
 
 def fit_overlay(study, point: pd.Series) -> dict:
@@ -109,7 +108,8 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
         f"{study.design}) plus the default reading; seeds " + ", ".join(f"{e} {n}" for e, n in study.seeds.items()))
     rep = exr.run_design(study, pts, exec_cfg, progress=progress)
     say(f"screening: {rep.executed} run(s) executed, {rep.skipped} cached ({rep.wall_seconds:.1f} s)")
-    scores = score_points(study, pts)
+    cvt_cache: dict = {}
+    scores = score_points(study, pts, cvt_cache)
     design = design_rows(study, pts, scores)
     responses = ana.responses_of(design)
 
@@ -131,7 +131,7 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
             + f" ({len(fpts)} points)")
         rep = exr.run_design(study, fpts, exec_cfg, progress=progress)
         say(f"follow-up: {rep.executed} run(s) executed, {rep.skipped} cached ({rep.wall_seconds:.1f} s)")
-        scores.update(score_points(study, fpts))
+        scores.update(score_points(study, fpts, cvt_cache))
         pts += fpts
         design = design_rows(study, pts, scores)
         eff = pd.concat([eff, block_effects(design, "followup", tops)], ignore_index=True)

@@ -110,13 +110,15 @@ def fidelity_parts(summaries: dict, claim_rows: list[dict]) -> dict[str, float]:
     return out
 
 
-def score_point(results_dir: Path, scratch: Path | None = None, seeds: dict[str, int] | None = None) -> dict:
+def score_point(results_dir: Path, scratch: Path | None = None, seeds: dict[str, int] | None = None,
+                cvt_cache: dict | None = None) -> dict:
     """Verdicts, claim statistics and fidelity parts of the results folder of one reading.
 
     ``seeds``: {experiment: n} scores only runs 0..n-1 of each experiment (a run folder shared
     with a point run at more seeds holds more; the score must not depend on what else ran).
     ``scratch``: where the CVT report may write its tables (only when CVT runs are present; a
-    temporary folder when None).
+    temporary folder when None). ``cvt_cache``: CVT verdicts by run folder, shared between the
+    points of a study (most points share the default reading's CVT runs).
     """
     from motorde.analysis.dc_tables import comparisons, performance_tables
     from motorde.analysis.results import load_results
@@ -134,7 +136,10 @@ def score_point(results_dir: Path, scratch: Path | None = None, seeds: dict[str,
     comps = comparisons(experiments, n_boot=N_BOOT)
     rows = claims_mod.evaluate(experiments, summaries, comps)
     verdicts = {r["claim"]: r["verdict"] for r in rows}
-    if any(v.family == "cvt" for v in everything.values()):
+    cvt_dirs = tuple(sorted(str(v.dir.resolve()) for v in everything.values() if v.family == "cvt"))
+    if cvt_dirs and cvt_cache is not None and cvt_dirs in cvt_cache:
+        verdicts.update(cvt_cache[cvt_dirs])
+    elif cvt_dirs:
         from motorde.analysis import cvt_report  # the CVT claims come from its report
 
         import tempfile
@@ -143,10 +148,14 @@ def score_point(results_dir: Path, scratch: Path | None = None, seeds: dict[str,
             out_dir = Path(scratch) if scratch is not None else Path(tmp)
             out_dir.mkdir(parents=True, exist_ok=True)
             cvt_rows = cvt_report.write_cvt_report(results_dir, out_dir, written=[]) or []
+        found = {}
         for claim, ids in CVT_CLAIM_IDS.items():
             hit = next((r for r in cvt_rows if r.get("claim") in ids), None)
             if hit is not None:
-                verdicts[claim] = str(hit.get("verdict", claims_mod.NOT_TESTED))
+                found[claim] = str(hit.get("verdict", claims_mod.NOT_TESTED))
+        verdicts.update(found)
+        if cvt_cache is not None:
+            cvt_cache[cvt_dirs] = found
     out_d1 = None  # D1's statistic: Table II runs that converge (the paper: 2 of 10)
     for exp in everything.values():
         if out_d1 is None and exp.family == "cvt" and "converged" in exp.runs:
