@@ -46,3 +46,23 @@ def test_a_point_puts_its_levels_only_into_the_experiments_listed():
     assert readings.overrides(STUDY, p, "exp4")["filter.kind"] == "two_tap"
     assert readings.overrides(STUDY, p, "cvt")["goal_attainment.gradients"] == "finite_difference"
     assert "filter.kind" not in readings.overrides(STUDY, p, "cvt")
+
+
+def test_fit_runs_have_the_run_keys_of_motorde_run_with_the_overlay(tmp_path):
+    """results/paper_fit can be rebuilt with `motorde run configs/expN.yaml --reading paper_fit`."""
+    import yaml
+
+    from motorde.experiments.runner import expand, prepare
+
+    overlay = tmp_path / "fit.yaml"
+    overlay.write_text("# a fitted reading\n" + yaml.safe_dump(
+        {"reading": {"name": "fit", "family": "dc_motor", "about": "test"},
+         "optimiser": {"survival": "j1"}, "decision": {"set": "population"}}))
+    pts = {p.name: p.cfg for p in readings.fit_configs(STUDY, {"optimiser.survival": "j1",
+                                                                "decision.set": "population"})}
+    assert sorted(pts) == ["exp1", "exp2", "exp3", "exp4"]   # the CVT runs are not part of the fit
+    for e, cfg in pts.items():
+        ours = {s.key for s in expand(cfg)}
+        theirs = {s.key for s in expand(prepare(ROOT / "configs" / f"{e}.yaml", readings=[str(overlay)],
+                                                seeds=STUDY.fit_seeds))}
+        assert ours == theirs, e
