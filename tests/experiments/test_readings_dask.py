@@ -17,7 +17,7 @@ def test_dask_study_equals_serial(tmp_path):
     run_study(serial, jobs=1, until="screening", say=lambda m: None)
     dask = tiny_study(tmp_path / "dask", seeds=1)
     with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp://", host="127.0.0.1",
-                      dashboard_address=None) as cluster:
+                      dashboard_address=":0") as cluster:
         before = len(cluster.scheduler.task_prefixes)
         run_study(dask, backend="dask", scheduler=cluster.scheduler_address, until="screening", say=lambda m: None)
         assert len(cluster.scheduler.task_prefixes) > before   # the runs went to the cluster
