@@ -6,8 +6,11 @@ skipped unless ``force``. With a ``sweep:`` block every grid point is its own ex
 """
 from __future__ import annotations
 
+import functools
 import io
+import os
 import subprocess
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,14 +18,15 @@ from typing import Callable, Iterator
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 import motorde
 from motorde.core.errors import ConfigError, UserError
 from motorde.experiments.config import SweepPoint, config_hash, resolve_points
 from motorde.experiments.overrides import blame_set, compose
 from motorde.experiments.families import get_family
-from motorde.experiments.store import (COMMON_COLUMNS, Claims, RunSpec, label_columns, run_key, store_run,
-                                       write_runs_csv)
+from motorde.experiments.store import (COMMON_COLUMNS, Claims, RunSpec, check_output_folder, label_columns,
+                                       remove_stale_files, run_key, run_problem, store_run, write_runs_csv)
 
 
 def expand(cfg: dict, n_seeds: int | None = None, variants: list[str] | None = None) -> list[RunSpec]:
@@ -60,10 +64,51 @@ def git_commit() -> str:
     return "unknown"
 
 
+_WATCHED_PARENT: list[int] = []
+WATCHDOG_SECONDS = 0.5
+
+
+def _watch_parent(parent: int) -> None:
+    """In a loky worker: exit as soon as the batch process that started it is gone.
+
+    A SIGKILLed ``motorde run`` cannot stop its workers, and loky's own shutdown needs a living
+    parent; without this they would compute (and hold memory and cores) until their task ends.
+    The worker is then re-parented, so its parent pid changes.
+    """
+    if _WATCHED_PARENT:
+        return
+    _WATCHED_PARENT.append(parent)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(WATCHDOG_SECONDS)
+        os._exit(70)
+
+    threading.Thread(target=watch, name="motorde-parent-watchdog", daemon=True).start()
+
+
+@functools.cache
+def _one_blas_thread() -> None:
+    """Pin BLAS/OpenMP to one thread in this process, once, for good.
+
+    A threaded BLAS sums in an order that depends on its thread count, so SLSQP's iterates (CVT
+    goal attainment) would depend on --jobs: loky gives each worker fewer threads than the main
+    process has. Runs are small and the parallelism is across runs. The limit is not undone after
+    a run: with the threading backend, runs overlap and one run's exit would lift it for another.
+    """
+    threadpool_limits(limits=1)
+
+
 def compute_run(cfg: dict, spec: RunSpec, provenance: dict, labels: dict | None = None,
-                tag: int = 0) -> tuple[int, dict, bytes]:
-    """Worker entry point: run one spec; return (tag, result row, npz bytes). Writes nothing."""
+                tag: int = 0, parent: int | None = None) -> tuple[int, dict, bytes]:
+    """Worker entry point: run one spec; return (tag, result row, npz bytes). Writes nothing.
+
+    ``parent``: pid of the batch process when this runs in a local worker process (loky); the
+    worker then exits when that process dies (:func:`_watch_parent`)."""
+    if parent is not None and parent != os.getpid():
+        _watch_parent(parent)
     fam = get_family(spec.family)
+    _one_blas_thread()
     row, arrays = fam.execute(cfg, spec.algorithm, spec.variant, spec.seed)
     full = {"experiment": spec.experiment, "algorithm": spec.algorithm["name"], "variant": spec.variant["name"],
             "seed": spec.seed, **label_columns(labels or {}), **row, **provenance, "run_key": spec.key}
@@ -92,6 +137,7 @@ class BatchReport:
     finished_elsewhere: int = 0          # runs another process finished while this batch ran
     points: list = field(default_factory=list)  # per sweep point: (name, labels, out_dir, rows)
     interrupted: bool = False
+    warnings: list = field(default_factory=list)  # damaged runs found (and recomputed)
 
 
 class BatchInterrupted(KeyboardInterrupt):
@@ -138,6 +184,33 @@ def plan(config: dict | str | Path, variants: list[str] | None = None, **overrid
 CSV_REFRESH_SECONDS = 1.0
 
 
+def run_status(exp_dir: Path, spec: RunSpec, force: bool = False) -> str:
+    """'finished', 'todo', 'forced' or 'damaged: <what>' for one planned run (reads, never writes)."""
+    problem = run_problem(exp_dir, spec)
+    if force:
+        return "forced"
+    if problem is None:
+        return "finished"
+    return "todo" if problem == "absent" else f"damaged: {problem}"
+
+
+def dry_run(config: dict | str | Path, *, variants: list[str] | None = None, force: bool = False,
+            **overrides) -> list[tuple[Path, RunSpec, str]]:
+    """What `motorde run` would do: (experiment folder, run, :func:`run_status`) for every run.
+    Validates like a real run and writes nothing."""
+    _, points = prepare_points(config, **overrides)
+    return [(Path(p.cfg["out"]) / p.name, spec, run_status(Path(p.cfg["out"]) / p.name, spec, force))
+            for p in points for spec in expand(p.cfg, variants=variants)]
+
+
+def _storage_error(exc: OSError, executed: int) -> UserError:
+    """One line for a write that failed mid-batch (full disk, folder removed, ...)."""
+    what = exc.strerror or type(exc).__name__
+    where = f" {exc.filename}" if exc.filename else ""
+    return UserError(f"cannot write{where} ({what}); {executed} run(s) of this batch were stored and are kept; "
+                     "fix the output folder (free space, permissions) and run the same command again to resume")
+
+
 def run_experiment(config: dict | str | Path, *, out: str | None = None, seeds: int | None = None,
                    variants: list[str] | None = None, jobs: int | None = None, force: bool = False,
                    backend: str | None = None, scheduler: str | None = None,
@@ -170,11 +243,16 @@ def run_points(base: dict, points: list[SweepPoint], *, variants: list[str] | No
     check_backend(base)
     provenance = {"motorde_version": motorde.__version__, "git_commit": git_commit()}
     todo: list[tuple[int, RunSpec]] = []
+    warnings: list[str] = []
     total = 0
     for i, (p, exp_dir, specs) in enumerate(plans):
         total += len(specs)
-        done_ids = set() if force else {q.stem for q in (exp_dir / "runs").glob("*.json")}
-        todo += [(i, s) for s in specs if s.run_id not in done_ids]
+        for s in specs:
+            status = run_status(exp_dir, s, force)
+            if status.startswith("damaged"):
+                warnings.append(f"damaged run {exp_dir / 'runs' / s.run_id}: {status[len('damaged: '):]}; recomputed")
+            if status != "finished":
+                todo.append((i, s))
     claims = Claims(force)
     state = {"executed": 0, "elsewhere": 0, "done": 0, "last_csv": time.monotonic()}
     dirty: set[int] = set()
@@ -197,7 +275,7 @@ def run_points(base: dict, points: list[SweepPoint], *, variants: list[str] | No
                 tick(f"{spec.algorithm['name']} {spec.variant['name']} seed {spec.seed} (finished elsewhere)")
             else:
                 claimed.append((i, spec))
-                yield p.cfg, spec, prov[i], p.labels, len(claimed) - 1
+                yield p.cfg, spec, prov[i], p.labels, len(claimed) - 1, watch
 
     def refresh(force_all: bool = False) -> None:
         which = range(len(plans)) if force_all else sorted(dirty)
@@ -208,13 +286,16 @@ def run_points(base: dict, points: list[SweepPoint], *, variants: list[str] | No
         state["last_csv"] = time.monotonic()
 
     claimed: list[tuple[int, RunSpec]] = []
+    watch = os.getpid() if base["backend"] == "loky" and base["jobs"] != 1 else None
+    failure: OSError | None = None
     if progress:
         progress(0, len(todo), "")
     interrupted = False
     try:
         with backend_session(base):
-            for exp_dir in {str(e) for _, e, _ in plans}:
-                Path(exp_dir).mkdir(parents=True, exist_ok=True)
+            for exp_dir in dict.fromkeys(e for _, e, _ in plans):
+                check_output_folder(exp_dir)  # before anything is computed: a bad folder costs nothing
+                remove_stale_files(exp_dir)
             for passno in (0, 1):
                 items = todo if passno == 0 else list(deferred)
                 if passno == 1:
@@ -232,15 +313,23 @@ def run_points(base: dict, points: list[SweepPoint], *, variants: list[str] | No
                         refresh()
     except KeyboardInterrupt:
         interrupted = True
+    except OSError as exc:  # a write failed (full disk, ...): keep what is stored, say so in one line
+        failure = exc
     finally:
         claims.release_all()
     frames, point_rows = [], []
     for i, (p, exp_dir, _) in enumerate(plans):
         if not exp_dir.exists() and interrupted:
             continue
-        df = write_runs_csv(p.cfg, exp_dir, p.labels)
+        try:
+            df = write_runs_csv(p.cfg, exp_dir, p.labels)
+        except OSError as exc:
+            failure = failure or exc
+            continue
         frames.append(df)
         point_rows.append((p.name, p.labels, exp_dir, len(df)))
+    if failure is not None and not interrupted:
+        raise _storage_error(failure, state["executed"])
     if len(plans) == 1:
         frame, out_dir = (frames[0] if frames else pd.DataFrame(columns=COMMON_COLUMNS)), plans[0][1]
     else:
@@ -249,7 +338,8 @@ def run_points(base: dict, points: list[SweepPoint], *, variants: list[str] | No
         out_dir = Path(base["out"])
     report = BatchReport(base["experiment"], out_dir, total, total - len(todo) + state["elsewhere"],
                          state["executed"], frame, time.perf_counter() - t0,
-                         finished_elsewhere=state["elsewhere"], points=point_rows, interrupted=interrupted)
+                         finished_elsewhere=state["elsewhere"], points=point_rows, interrupted=interrupted,
+                         warnings=warnings)
     if interrupted:
         raise BatchInterrupted(report)
     return report
