@@ -138,6 +138,12 @@ def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None)
     from motorde.experiments.runner import plan
 
     raw = load_with_base(path)
+    if isinstance(raw, dict) and "study" in raw and "reading" not in raw:  # input of `motorde readings`
+        from motorde.experiments import readings as exr
+
+        counts = exr.plan_counts(exr.load_study(path))  # resolves every screening point's configs
+        return (f"{path}: ok (reading study, {sum(counts['screening'].values())} screening runs, "
+                f"at most {sum(counts['followup (at most)'].values())} follow-up and {sum(counts['fit'].values())} fit runs)")
     if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
         resolve_calibration_config(raw)
         return f"{path}: ok (cvt calibration)"

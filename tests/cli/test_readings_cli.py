@@ -3,7 +3,11 @@ from __future__ import annotations
 
 import yaml
 
+from pathlib import Path
+
 from reliability_helpers import run_cli, tiny_study
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_bad_study_is_one_line_and_exit_2(tmp_path):
@@ -20,3 +24,14 @@ def test_bad_study_is_one_line_and_exit_2(tmp_path):
 def test_bad_until_is_rejected(tmp_path):
     proc = run_cli("readings", tiny_study(tmp_path), "--until", "later", "--quiet")
     assert proc.returncode == 2 and "--until" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_validate_accepts_the_study_and_names_a_bad_one(tmp_path):
+    proc = run_cli("validate", "configs/readings/study.yaml", cwd=ROOT)
+    assert proc.returncode == 0 and "reading study" in proc.stdout + proc.stderr, proc.stderr
+    path = tiny_study(tmp_path)
+    raw = yaml.safe_load(path.read_text())
+    raw["followup"]["factors"] = 9
+    path.write_text(yaml.safe_dump(raw))
+    proc = run_cli("validate", path)
+    assert proc.returncode == 2 and "followup.factors" in proc.stderr and "Traceback" not in proc.stderr
