@@ -178,8 +178,9 @@ def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None)
         from motorde.experiments import readings as exr
 
         counts = exr.plan_counts(exr.load_study(path))  # resolves every screening point's configs
-        return (f"{path}: ok (reading study, {sum(counts['screening'].values())} screening runs, "
-                f"at most {sum(counts['followup (at most)'].values())} follow-up and {sum(counts['fit'].values())} fit runs)")
+        n = {phase: sum(c.values()) for phase, c in counts.items()}
+        return (f"{path}: ok (reading study, {n['screening']} screening runs, at most "
+                f"{n['followup (at most)']} follow-up and {n['fit']} fit runs)", {"family": "reading study", "runs": n})
     if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
         resolve_calibration_config(raw)
         return f"{path}: ok (cvt calibration)", {"family": "cvt calibration"}

@@ -70,7 +70,9 @@ def _variant_entry_problem(v) -> tuple[str, object, str] | None:
         return f".{first}", "(unknown key)", "variant keys name, F, K"
     if not isinstance(v.get("name"), str) or v.get("name") not in VARIANTS:
         return ".name", v.get("name"), "one of " + ", ".join(VARIANTS)
-    if "K" in v and not VARIANTS[v["name"]].uses_K:  # DC eq. 26: only the current-to-* mutations have a K
+    # DC eq. 26: only the current-to-* mutations have a K. K = 0 is "no K": the resolved config
+    # writes it for every variant (the run key hashes it), so a resolved config reads back.
+    if v.get("K", 0.0) != 0.0 and not VARIANTS[v["name"]].uses_K:
         return ".K", v["K"], "no K for this variant (K belongs to " + ", ".join(n for n, d in VARIANTS.items() if d.uses_K) + ")"
     for key in ("F", "K"):
         if key == "F" and key not in v:

@@ -49,11 +49,11 @@ def deep_merge(lower: dict, upper: dict) -> dict:
 def load_with_base(path: str | Path, _chain: tuple[Path, ...] = ()) -> dict:
     """The raw config of ``path`` with its ``base:`` chain merged underneath (``base`` removed)."""
     here = Path(path)
+    raw = load_yaml(here)  # first: it names an unreadable file (symlink loop, mode 000) in one line
     key = here.resolve()
     if key in _chain:
         loop = " -> ".join(p.name for p in (*_chain[_chain.index(key):], key))
         raise UserError(f"config {here}: base: cycle {loop}; allowed: a chain of bases that ends")
-    raw = load_yaml(here)
     if "base" not in raw:
         return raw
     base = raw.pop("base")

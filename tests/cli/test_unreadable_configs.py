@@ -18,10 +18,10 @@ def test_each_unreadable_file_named_and_later_files_checked(tmp_path):
     proc = run_cli_without_root_powers("validate", locked, loop_a, good)
     text = proc.stdout + proc.stderr
     assert proc.returncode == 2 and "Traceback" not in text and "Usage" not in text, text
-    lines = [ln for ln in text.splitlines() if ln.strip()]
-    assert lines == [f"error: {locked}: config {locked}: permission denied (not readable)",
-                     f"error: {loop_a}: config {loop_a}: a symbolic link loop",
-                     f"{good}: ok (dc_motor, 3 runs)"], text
+    errors = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert errors == [f"error: {locked}: config {locked}: permission denied (not readable)",
+                      f"error: {loop_a}: config {loop_a}: a symbolic link loop"], text
+    assert [ln for ln in proc.stdout.splitlines() if ln.strip()] == [f"{good}: ok (dc_motor, 3 runs)"], text
 
 
 def test_run_on_an_unreadable_config(tmp_path):

@@ -50,11 +50,11 @@ def test_every_file_reported_and_nothing_hangs(tmp_path):
     proc = run_cli("validate", *paths, good, timeout=120)  # a hang fails here (TimeoutExpired)
     text = proc.stdout + proc.stderr
     assert proc.returncode == 2 and "Traceback" not in text, text
-    lines = [ln for ln in text.splitlines() if ln.strip()]
-    assert len(lines) == len(paths) + 1, text
-    for path, piece, line in zip(paths, expected, lines):
+    errors = [ln for ln in proc.stderr.splitlines() if ln.strip()]  # one per bad file, in order
+    assert len(errors) == len(paths), text
+    for path, piece, line in zip(paths, expected, errors):
         assert line.startswith(f"error: {path}:") and piece in line, (piece, line)
-    assert lines[-1] == f"{good}: ok (dc_motor, 3 runs)"
+    assert proc.stdout.split() == f"{good}: ok (dc_motor, 3 runs)".split()  # ok lines are the output"
 
 
 def test_alias_bomb_is_refused_in_process():
