@@ -39,5 +39,8 @@ def test_choose_lp_prefers_weighted_compromise():
 def test_choose_ignores_infeasible_and_min_j1():
     P = pop([[0.1, 0.1], [2.0, 2.0], [1.0, 9.0]], [False, True, True])
     assert choose(P, "min_j1", np.array([0.8, 0.2]), 2.0) == 2
-    assert choose(P, "lp", np.array([0.8, 0.2]), 2.0) in (1, 2)
+    # L_p over the feasible pair only, J_max = (2, 9): (2,2) -> (1, 2/9), d = sqrt(0.8^2 + (0.2*2/9)^2)
+    # = 0.801; (1,9) -> (0.5, 1), d = sqrt(0.4^2 + 0.2^2) = 0.447. The infeasible (0.1, 0.1) would win
+    # if it were counted.
+    assert choose(P, "lp", np.array([0.8, 0.2]), 2.0) == 2
     assert choose(pop([[1, 1], [0, 0]], [False, False]), "lp", np.array([0.8, 0.2]), 2.0) == 1

@@ -44,9 +44,11 @@ def test_survival_keeps_best_fronts_and_extremes():
     pop = _pop([[0, 3], [1, 2], [1.1, 1.9], [3, 0], [4, 4], [5, 5]])
     kept, rank, _ = survive(pop, 3, np.random.default_rng(0))
     # front 0 has 4 members; the cut keeps the two extremes (infinite crowding) plus the least
-    # crowded interior point: (1,2) and (1.1,1.9) are equally crowded, one of them
+    # crowded interior point. Ranges are 3 and 3. (1, 2): neighbours 0 and 1.1 in f1, 1.9 and 3 in
+    # f2, distance 1.1/3 + 1.1/3 = 0.733; (1.1, 1.9): neighbours 1 and 3 in f1, 0 and 2 in f2,
+    # 2/3 + 2/3 = 1.333. No tie: (1.1, 1.9) stays.
     rows = {tuple(r) for r in kept.J}
-    assert (0, 3) in rows and (3, 0) in rows and len(rows & {(1, 2), (1.1, 1.9)}) == 1
+    assert rows == {(0, 3), (3, 0), (1.1, 1.9)}
     assert (rank == 0).all()
 
 
