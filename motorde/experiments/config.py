@@ -304,7 +304,28 @@ def stable_hash(obj: Any) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
+def hashed_settings(cfg: dict) -> dict:
+    """``cfg`` as run keys and config hashes see it: a family's ``LATE_OPTIONS`` (options added
+    after results were committed, dotted keys) are left out while they sit at their schema
+    default, so adding an option never invalidates stored runs. Any other value of such an
+    option, from the file, a base, an overlay or ``--set``, is hashed like every other key."""
+    fam = get_family(cfg.get("family", "dc_motor"))
+    late = getattr(fam, "LATE_OPTIONS", ())
+    if not late:
+        return cfg
+    out = copy.deepcopy(cfg)
+    leaves = _leaves(fam.SCHEMA)
+    for key in late:
+        *sections, leaf = key.split(".")
+        node = out
+        for part in sections:
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict) and leaf in node and node[leaf] == leaves[key].default:
+            del node[leaf]
+    return out
+
+
 def config_hash(cfg: dict) -> str:
     """Hash of everything that can change results (execution-only keys removed)."""
-    core = {k: v for k, v in cfg.items() if k not in EXECUTION_KEYS}
+    core = {k: v for k, v in hashed_settings(cfg).items() if k not in EXECUTION_KEYS}
     return stable_hash({"results_version": RESULTS_VERSION, **core})[:16]

@@ -21,7 +21,8 @@ from motorde.core.errors import ConfigError
 from motorde.core.problem import VIOLATION_MEASURES
 from motorde.core.schema import Field
 from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
-from motorde.experiments.dc_options import CONSTRAINT_U, CONSTRAINT_U_OVER, DECISION_SETS, SEED_PREVIOUS, TIMINGS
+from motorde.experiments.dc_options import (CONSTRAINT_U, CONSTRAINT_U_OVER, DECISION_SETS, NDS_COUNTS, SEED_PREVIOUS,
+                                           TIMINGS)
 from motorde.experiments.dc_result import ClosedLoopResult, summarise_run
 from motorde.experiments.online import OnlineSettings, solve_window
 from motorde.optimisers.de_variants import BOUNDS_HANDLING, CTR_BIN_BASES, VARIANTS
@@ -144,8 +145,15 @@ SCHEMA = {
         "reevaluate": Field(bool, True, "Re-evaluate the memory on each new window (reading note 6)."),
         "seed_fraction": Field(float, 0.5, "At most this fraction of NP comes from the memory.", low=0.0, high=1.0),
         "seed_previous": Field(str, "filtered", "Without memory members, which previous p_bar seeds the "
-                               "population: the filtered (applied) or the raw choice (note 8).",
+                               "population: the filtered (applied) or the raw choice (note 8), or none "
+                               "(NP random individuals).",
                                choices=SEED_PREVIOUS),
+        "cap": Field(int, 0, "At most this many memory members after each window's generations, the best by "
+                     "L_p (DC eq. 27), as Sec. III.B.4 picks seeds from a large memory; 0 = uncapped "
+                     "(a mean_nds reading, docs/reproduction.md).", low=0, high=100000),
+        "nds_count": Field(str, "end", "Which memory size a window reports into mean_nds: after the last "
+                           "generation (end) or the memory the window starts from, after re-evaluation "
+                           "(start; 0 at the first window). Memory on only.", choices=NDS_COUNTS),
     },
     "decision": {
         "rule": Field(str, "lp", "Decision maker: L_p compromise (DC eq. 27) or lowest J1 (Exp 3).",
@@ -224,7 +232,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
     online = OnlineSettings(NP=cfg["optimiser"]["NP"], memory=mm["enabled"], reevaluate=mm["reevaluate"],
                             seed_fraction=mm["seed_fraction"], decision_rule=dc["rule"], decision_set=dc["set"],
                             weights=tuple(dc["weights"]), eta=dc["eta"],
-                            violation_measure=cfg["optimiser"]["violation_measure"])
+                            violation_measure=cfg["optimiser"]["violation_measure"], cap=mm["cap"])
     optimise = None if algorithm == "oracle" else make_optimiser(algorithm, cfg, variant)
     memory = None
     front_X = np.empty((0, 6))
@@ -265,13 +273,14 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
             # come from the compiled kernel, which is where most of the time went
             problem = DCWindowProblem(window, ctx, p_min, p_max, u_lo, u_hi, wn["quadrature"],
                                       engine=cfg["optimiser"]["engine"])
-            previous = prev_applied if mm["seed_previous"] == SEED_PREVIOUS.filtered else prev_raw
+            previous = {SEED_PREVIOUS.filtered: prev_applied, SEED_PREVIOUS.raw: prev_raw,
+                        SEED_PREVIOUS.none: None}[mm["seed_previous"]]
             out = solve_window(problem, optimise, memory, previous, rng, online)
             memory = out.memory
             n_eval += problem.n_evaluations
             i = k - nw
             win["J1"][i], win["J2"][i] = out.chosen_J
-            win["n_front"][i] = len(out.front)
+            win["n_front"][i] = len(out.front) if mm["nds_count"] == NDS_COUNTS.end else out.n_start
             win["n_feasible"][i] = out.n_feasible
             win["chosen_feasible"][i] = out.chosen_feasible
             front_X, front_J = out.front.X, out.front.J

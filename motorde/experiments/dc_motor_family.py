@@ -8,6 +8,9 @@ from motorde.optimisers import registry
 from motorde.optimisers.de_variants import min_population
 
 SCHEMA = dc_motor.SCHEMA
+# options added after results/ was committed: left out of run keys while at their default
+# (``config.hashed_settings``), so the committed runs keep their keys
+LATE_OPTIONS = ("memory.cap", "memory.nds_count")
 BUILTIN = ("mde", "oracle")
 
 

@@ -28,7 +28,8 @@ from motorde.controllers.inverse_dynamics import ACCELERATION_ESTIMATES, P1P6_SI
 from motorde.controllers.parameter_filter import FILTER_INITS, FILTER_KINDS
 from motorde.core.problem import VIOLATION_MEASURES
 from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
-from motorde.experiments.dc_options import CONSTRAINT_U, CONSTRAINT_U_OVER, DECISION_SETS, SEED_PREVIOUS, TIMINGS
+from motorde.experiments.dc_options import (CONSTRAINT_U, CONSTRAINT_U_OVER, DECISION_SETS, NDS_COUNTS, SEED_PREVIOUS,
+                                           TIMINGS)
 from motorde.experiments.dc_result import ClosedLoopResult, summarise_run
 from motorde.kernels import dc_kernels as K
 from motorde.optimisers import de_variants as dv
@@ -50,6 +51,7 @@ KERNEL_CODED: dict[tuple[str, str], tuple[tuple[str, ...], int, str]] = {
     ("optimiser", "tie_rule"): (TIE_RULES, K.I_TIE, "TIE_"),
     ("optimiser", "survival"): (SURVIVAL, K.I_SURVIVAL, "SURV_"),
     ("memory", "seed_previous"): (SEED_PREVIOUS, K.I_SEEDPREV, "SEEDPREV_"),
+    ("memory", "nds_count"): (NDS_COUNTS, K.I_NDSCOUNT, "NDSCOUNT_"),
     ("decision", "rule"): (DECISION_RULES, K.I_RULE, "RULE_"),
     ("decision", "set"): (DECISION_SETS, K.I_SET, "SET_"),
     ("filter", "kind"): (FILTER_KINDS, K.I_FILTER, "FILT_"),
@@ -65,7 +67,7 @@ ENCODED_IN_PYTHON = {
 # Variant codes: value v of MUTATIONS / CROSSOVERS has code K.MUT_<V> / K.CROSS_<V>.
 VARIANT_CODED = {"mutation": (dv.MUTATIONS, K.I_MUT, "MUT_"), "crossover": (dv.CROSSOVERS, K.I_CROSS, "CROSS_")}
 # configs resolved before the key existed: the reference then checks the next control only
-_ABSENT_MEANS = {("window", "constraint_u_over"): CONSTRAINT_U_OVER.next}
+_ABSENT_MEANS = {("window", "constraint_u_over"): CONSTRAINT_U_OVER.next, ("memory", "nds_count"): NDS_COUNTS.end}
 
 
 def encode_options(cfg: dict, variant: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -91,6 +93,7 @@ def encode_options(cfg: dict, variant: dict) -> tuple[np.ndarray, np.ndarray]:
     iopt[K.I_MEM] = int(bool(mm["enabled"]))
     iopt[K.I_REEVAL] = int(bool(mm["reevaluate"]))
     iopt[K.I_NSEEDMAX] = int(np.floor(mm["seed_fraction"] * o["NP"]))
+    iopt[K.I_CAP] = mm.get("cap", 0)
     if o["NP"] < var.n_indices + 1:  # the reference raises in distinct_indices
         raise ValueError(f"need NP >= {var.n_indices + 1} for {var.n_indices} distinct indices, "
                          f"got NP = {o['NP']}")

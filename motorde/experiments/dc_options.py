@@ -40,8 +40,13 @@ TIMINGS = choices("Timings", "current delayed")
 CONSTRAINT_U_OVER = choices("ConstraintUOver", "next window")
 # window.constraint_u (reading note 3): the u of g1/g2 after the DC eq. 28 filter, or the raw one
 CONSTRAINT_U = choices("ConstraintU", "applied raw")
-# memory.seed_previous (reading note 8): the previous filtered (applied) or raw p_bar seeds the
-# population when the memory has no member
-SEED_PREVIOUS = choices("SeedPrevious", "filtered raw")
+# memory.seed_previous (reading note 8, issue 11): the previous filtered (applied) or raw p_bar
+# seeds the population when the memory has no member, or nothing does (none: NP random
+# individuals, one reading of Exp 2/3's "the external memory is removed")
+SEED_PREVIOUS = choices("SeedPrevious", "filtered raw none")
 # decision.set (reading notes 7, 12): the decision maker picks from the memory or the population
 DECISION_SETS = choices("DecisionSets", "archive population")
+# memory.nds_count (issue 11, mean_nds readings): the memory size a window reports (its
+# ``window_n_front``, averaged into mean_nds) is counted after the last generation (end), or as
+# the memory the window starts from, after re-evaluation and re-filtering (start)
+NDS_COUNTS = choices("NdsCounts", "end start")

@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from motorde.experiments.config import EXECUTION_KEYS, RESULTS_VERSION, stable_hash
+from motorde.experiments.config import EXECUTION_KEYS, RESULTS_VERSION, hashed_settings, stable_hash
 
 COMMON_COLUMNS = ["experiment", "algorithm", "variant", "seed"]
 PROVENANCE_COLUMNS = ["motorde_version", "git_commit", "config_hash", "run_key"]
@@ -52,7 +52,8 @@ class RunSpec:
 
 
 def run_key(cfg: dict, algorithm: dict, variant: dict, seed: int) -> str:
-    settings = {k: v for k, v in cfg.items() if k not in EXECUTION_KEYS + ("algorithms", "experiment", "sweep")}
+    settings = {k: v for k, v in hashed_settings(cfg).items()
+                if k not in EXECUTION_KEYS + ("algorithms", "experiment", "sweep")}
     alg = {"name": algorithm["name"], "params": algorithm.get("params", {})}
     return stable_hash({"v": RESULTS_VERSION, "settings": settings, "algorithm": alg, "variant": variant,
                         "seed": int(seed)})

@@ -28,6 +28,8 @@ kernel                     numpy reference
 ``choose``                 ``decision.choose``
 ``mde_generation``         one generation of ``mde.mde_optimise`` (its loop: ``solve_window``)
 ``reevaluate_memory``      ``online.solve_window``: memory re-evaluation (reading note 6)
+``lp_best_mask``           ``online._lp_best``
+``cap_memory``             ``online.solve_window``: ``memory.cap``
 ``induced_population``     ``online.solve_window``: the induced initial population
 ``decide``                 ``online.solve_window``: the decision and the front
 ``solve_window``           ``online.solve_window`` with MDE
@@ -61,8 +63,8 @@ from numba import njit
 # integer options, indices into ``iopt``
 I_NP, I_GMAX, I_NW, I_N, I_TIMING, I_ACC, I_CLIPU, I_CONSTRAINT_U, I_BOUNDS, I_VIOL = range(10)
 I_RANKING, I_TIE, I_SURVIVAL, I_MUT, I_CROSS, I_NIDX, I_NEED_ORDER, I_MEM, I_REEVAL = range(10, 19)
-I_NSEEDMAX, I_SEEDPREV, I_RULE, I_SET, I_FILTER, I_FINIT, I_UOVER = range(19, 26)
-N_IOPT = 26
+I_NSEEDMAX, I_SEEDPREV, I_RULE, I_SET, I_FILTER, I_FINIT, I_UOVER, I_CAP, I_NDSCOUNT = range(19, 28)
+N_IOPT = 28
 # float options, indices into ``fopt``
 F_DT, F_UINIT, F_KP, F_KD, F_WREF, F_SIGN, F_UMIN, F_UMAX, F_F, F_K, F_CR = range(11)
 F_W1, F_W2, F_ETA, F_ALPHA, F_DIVERGE = range(11, 16)
@@ -83,7 +85,8 @@ RULE_LP, RULE_MIN_J1 = range(2)                                         # decisi
 SET_ARCHIVE, SET_POPULATION = range(2)                                  # dc_options.DECISION_SETS
 FILT_EMA, FILT_TWO_TAP, FILT_NONE = range(3)                           # FILTER_KINDS
 FINIT_FIRST, FINIT_ZERO = range(2)                                      # FILTER_INITS
-SEEDPREV_FILTERED, SEEDPREV_RAW = range(2)                              # dc_options.SEED_PREVIOUS
+SEEDPREV_FILTERED, SEEDPREV_RAW, SEEDPREV_NONE = range(3)               # dc_options.SEED_PREVIOUS
+NDSCOUNT_END, NDSCOUNT_START = range(2)                                 # dc_options.NDS_COUNTS
 
 N_CON = 14  # [g1, g2, g3 (6), g4 (6)], DCWindowProblem's column layout
 D = 6       # n_var, p_bar = [pb1..pb6]
@@ -779,37 +782,65 @@ def reevaluate_memory(W, aX, aJ, na):
 
 
 @njit(**_JIT)
+def lp_best_mask(aJ, na, n_keep, w1, w2, eta, keep):
+    """keep (>= na,) bool: the n_keep members of aJ[:na] with the smallest L_p (DC eq. 27, nadir
+    over the memory, stable: ties to the earlier member), as ``online._lp_best``."""
+    allidx = np.arange(na)
+    key = np.empty(na)
+    lp_distance(aJ, allidx, na, w1, w2, eta, column_max(aJ, allidx, na, 0), column_max(aJ, allidx, na, 1), key)
+    for q in range(na):
+        rank = 0
+        for q2 in range(na):
+            if nan_last_less(key[q2], key[q]) or (q2 < q and not nan_last_less(key[q], key[q2])):
+                rank += 1
+        keep[q] = rank < n_keep
+
+
+@njit(**_JIT)
+def cap_memory(aX, aJ, na, cap, w1, w2, eta):
+    """``memory.cap``: a memory aX[:na], aJ[:na] larger than cap keeps its cap L_p-best members
+    in memory order (``online.solve_window``). Returns the new na."""
+    if cap == 0 or na <= cap:
+        return na
+    keep = np.empty(na, np.bool_)
+    lp_best_mask(aJ, na, cap, w1, w2, eta, keep)
+    w = 0
+    for q in range(na):
+        if keep[q]:
+            aX[w] = aX[q]
+            aJ[w] = aJ[q]
+            w += 1
+    return w
+
+
+@njit(**_JIT)
 def induced_population(rng, X, aX, aJ, na, from_memory, previous, n_seed_max, lower, span, w1, w2, eta):
     """X (NP, 6) <- the induced initial population of ``online.solve_window``.
 
     from_memory: at most n_seed_max members of the memory aX[:na], the n_seed_max best by L_p
     (DC eq. 27, stable) kept in memory order when it holds more; otherwise previous (6,), the
-    previous p_bar. The remaining rows are uniform in the box lower + U(0, 1) span.
+    previous p_bar, unless it is empty (0,) (SEEDPREV_NONE). The remaining rows are uniform in the
+    box lower + U(0, 1) span.
     """
     NP = X.shape[0]
     if from_memory:
         if na > n_seed_max:
-            allidx = np.arange(na)
-            key = np.empty(na)
-            lp_distance(aJ, allidx, na, w1, w2, eta, column_max(aJ, allidx, na, 0),
-                        column_max(aJ, allidx, na, 1), key)
+            keep = np.empty(na, np.bool_)
+            lp_best_mask(aJ, na, n_seed_max, w1, w2, eta, keep)
             ns = 0
             for q in range(na):
-                rank = 0
-                for q2 in range(na):
-                    if nan_last_less(key[q2], key[q]) or (
-                            q2 < q and not nan_last_less(key[q], key[q2])):
-                        rank += 1
-                if rank < n_seed_max and ns < NP:
+                if keep[q] and ns < NP:
                     X[ns] = aX[q]
                     ns += 1
         else:
             ns = min(na, NP)
             for q in range(ns):
                 X[q] = aX[q]
-    else:
+    elif previous.shape[0] > 0:
         X[0] = previous
         ns = 1
+    else:  # memory.seed_previous none: previous is (0,), nothing carries over
+        ns = 0
     for i in range(ns, NP):
         for j in range(D):
             X[i, j] = lower[j] + rng.random() * span[j]
@@ -907,16 +938,19 @@ def solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous,
     the memory update, the MDE generations, :func:`decide`. aX, aJ, na: the memory
     (``have_memory``: the reference's ``memory is not None``); previous (6,): the previous p_bar
     that seeds the population without memory members; span (6,) p_MAX - p_MIN.
+    The memory is capped (``memory.cap``, :func:`cap_memory`) before the decision.
     Returns (aX, aJ, na, have_memory, chosen, J1, J2, feasible, front_X, front_J, n_feasible,
-    evaluations).
+    evaluations, n_start: the memory size the window started from, after re-evaluation, or
+    the front's size without the memory).
     """
-    NP, memory_on, reevaluate, n_seed_max, rule, set_archive, w1, w2, eta = online
+    NP, memory_on, reevaluate, n_seed_max, rule, set_archive, w1, w2, eta, cap = online
     X, J, G, viol, feas = pop
     fmask = np.empty(NP, np.bool_)
     n_eval = 0
     if memory_on and have_memory and na > 0 and reevaluate:
         n_eval += na
         na = reevaluate_memory(W, aX, aJ, na)
+    n_start = na if (memory_on and have_memory) else 0
     induced_population(rng, X, aX, aJ, na, memory_on and have_memory and na > 0, previous, n_seed_max,
                        W[W_LOWER], span, w1, w2, eta)
     evaluate_rows(W, X, NP, J, G, viol, feas)
@@ -934,9 +968,13 @@ def solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous,
         if memory_on:
             aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
     n_eval += de[0] * NP
+    if memory_on:
+        na = cap_memory(aX, aJ, na, cap, w1, w2, eta)
     chosen, cj0, cj1, c_feas, front_X, front_J, n_feas = decide(pop, aX, aJ, na, memory_on, set_archive, rule,
                                                                 w1, w2, eta, fmask)
-    return aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval
+    if not memory_on:
+        n_start = front_X.shape[0]
+    return aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval, n_start
 
 
 @njit(**_JIT)
@@ -961,7 +999,8 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     constraint_applied = iopt[I_CONSTRAINT_U] == CU_APPLIED
     viol_measure = iopt[I_VIOL]
     memory_on = iopt[I_MEM] != 0
-    seed_filtered = iopt[I_SEEDPREV] == SEEDPREV_FILTERED
+    seed_prev = iopt[I_SEEDPREV]
+    no_previous = np.empty(0)
     fkind = iopt[I_FILTER]
     filter_started = iopt[I_FINIT] == FINIT_ZERO
     u_over_window = iopt[I_UOVER] == UOVER_WINDOW
@@ -981,7 +1020,8 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     de = (iopt[I_GMAX], iopt[I_NEED_ORDER] != 0, iopt[I_RANKING], iopt[I_NIDX], iopt[I_MUT], iopt[I_CROSS],
           fopt[F_F], fopt[F_K], fopt[F_CR], iopt[I_BOUNDS], iopt[I_TIE], iopt[I_SURVIVAL], w1, w2, eta)
     online = (NP, memory_on, iopt[I_REEVAL] != 0, iopt[I_NSEEDMAX], iopt[I_RULE], iopt[I_SET] == SET_ARCHIVE,
-              w1, w2, eta)
+              w1, w2, eta, iopt[I_CAP])
+    nds_at_start = iopt[I_NDSCOUNT] == NDSCOUNT_START
 
     x = np.full((n + 1, 3), np.nan)
     y = np.full((n + 1, 3), np.nan)
@@ -1037,15 +1077,20 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
         W = window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_filter and constraint_applied, alpha, kp,
                            kd, w_ref, sign, acc_mode, lower, upper, u_lo, u_hi, viol_measure, scale,
                            u_over_window)
-        previous = prev_applied if seed_filtered else prev_raw
-        aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval_w = solve_window(
-            rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous, span, online, de)
+        if seed_prev == SEEDPREV_FILTERED:
+            previous = prev_applied
+        elif seed_prev == SEEDPREV_RAW:
+            previous = prev_raw
+        else:
+            previous = no_previous
+        aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval_w, n_start = \
+            solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous, span, online, de)
         n_eval += n_eval_w
 
         iw = k - nw
         win[0, iw] = cj0
         win[1, iw] = cj1
-        win[2, iw] = front_X.shape[0]
+        win[2, iw] = n_start if nds_at_start else front_X.shape[0]
         win[3, iw] = n_feas
         win[4, iw] = 1.0 if c_feas else 0.0
         p_raw[k + 1] = chosen
