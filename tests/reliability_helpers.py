@@ -59,3 +59,76 @@ def read_runs(path: Path) -> pd.DataFrame:
 
 def result_columns(df: pd.DataFrame) -> pd.DataFrame:
     return df.drop(columns=[c for c in NON_RESULT_COLUMNS if c in df.columns]).reset_index(drop=True)
+
+
+# --- constructed on-line windows (tests/experiments/test_online_*.py) ---------------------------
+
+class TableProblem:
+    """A window problem whose answers are known by hand, for ``online.solve_window``.
+
+    Six variables in the unit box (the DC window's D = 6). J = jfun(X) (N, 2). One constraint
+    g = 1 - x[1] <= 0: a candidate is feasible only with x[1] = 1, which a uniform draw in
+    [0, 1) never gives, so the random members of an induced population are always infeasible
+    and only the constructed members can enter the memory or the front.
+    """
+
+    n_var, n_obj = 6, 2
+
+    def __init__(self, jfun):
+        import numpy as np
+
+        self.jfun = jfun
+        self.lower, self.upper = np.zeros(6), np.ones(6)
+        self.constraint_groups = np.array([0])
+        self.constraint_scale = np.array([1.0])
+        self.calls = []
+
+    def evaluate(self, X):
+        import numpy as np
+        from motorde.core.problem import Evaluation
+
+        self.calls.append(X.copy())
+        return Evaluation(np.asarray(self.jfun(X), float), (1.0 - X[:, 1])[:, None])
+
+
+def member_rows(x0_values) -> "np.ndarray":
+    """Feasible decision vectors (n, 6) of TableProblem: x0 as given, x1 = 1, the rest 0."""
+    import numpy as np
+
+    X = np.zeros((len(x0_values), 6))
+    X[:, 0] = x0_values
+    X[:, 1] = 1.0
+    return X
+
+
+def memory_of(problem: TableProblem, X, J=None):
+    """A memory Population of the rows X with objectives J (default: the problem's own)."""
+    import numpy as np
+    from motorde.core.problem import Population
+
+    J = np.asarray(problem.jfun(X) if J is None else J, float)
+    n = X.shape[0]
+    return Population(X.copy(), J, np.zeros((n, 1)) - 0.0, np.zeros(n), np.ones(n, bool))
+
+
+def online_settings(**over):
+    """The OnlineSettings of Exp 1's defaults (NP 25, memory on, L_p from the archive), overridden."""
+    from motorde.experiments.online import OnlineSettings
+
+    base = dict(NP=25, memory=True, reevaluate=True, seed_fraction=0.5, decision_rule="lp",
+                decision_set="archive", weights=(0.8, 0.2), eta=2.0, violation_measure="magnitude")
+    base.update(over)
+    return OnlineSettings(**base)
+
+
+class RecordingOptimiser:
+    """An optimiser that runs no generation: it records the initial population it was given and
+    returns ``replace`` (a Population) or that population unchanged, with the archive as it is."""
+
+    def __init__(self, replace=None):
+        self.replace = replace
+        self.initial = None
+
+    def __call__(self, problem, pop, archive, rng):
+        self.initial = pop
+        return (pop if self.replace is None else self.replace), archive

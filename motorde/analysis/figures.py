@@ -45,7 +45,7 @@ def merged_front(exp, algorithm: str, variant: str) -> np.ndarray:
 
 def make_pareto(exp) -> plt.Figure | None:
     """Fig 2: filtered Pareto front per variant of one experiment; (a) whole front, (b) zoom."""
-    fronts = {v: merged_front(exp, a, v) for a, v in exp.configured() if a != "oracle"}
+    fronts = {v: merged_front(exp, a, v) for a, v in exp.configured() if a not in ("oracle", "nominal")}
     fronts = {v: J for v, J in fronts.items() if len(J)}
     if not fronts:
         return None
@@ -78,7 +78,7 @@ def best_runs(experiments: dict) -> list[tuple[str, object, object]]:
     """
     out = []
     for name, exp in experiments.items():
-        df = exp.runs[(exp.runs["algorithm"] != "oracle") & np.isfinite(exp.runs["mean_abs_error"])]
+        df = exp.runs[(~exp.runs["algorithm"].isin(["oracle", "nominal"])) & np.isfinite(exp.runs["mean_abs_error"])]
         if df.empty or exp.family != "dc_motor":
             continue
         groups = [df[df["algorithm"] == a] for a in df["algorithm"].unique()] if name == "exp4" else [df]

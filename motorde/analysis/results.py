@@ -53,7 +53,7 @@ class Experiment:
         return pairs
 
     def expected_seeds(self, algorithm: str) -> list[int]:
-        if algorithm == "oracle" and not any((self.config.get("plant", {}) or {}).get("noise_std", [0]) or [0]):
+        if algorithm in ("oracle", "nominal") and not any((self.config.get("plant", {}) or {}).get("noise_std", [0]) or [0]):
             return [0]
         n = self.config.get("seeds")
         present = set(int(s) for s in self.runs["seed"].dropna())

@@ -29,10 +29,13 @@ from motorde.optimisers.de_variants import BOUNDS_HANDLING, CTR_BIN_BASES, VARIA
 from motorde.optimisers.decision import DECISION_RULES, RANKINGS
 from motorde.optimisers.mde import DESettings, mde_optimise
 from motorde.optimisers.selection import SURVIVAL, TIE_RULES
-from motorde.plants.dc_motor import euler_step, true_parameters
+from motorde.plants.dc_motor import euler_step, nominal_parameters, true_parameters
 from motorde.problems.dc_window import ENGINES, QUADRATURES, ControlContext, DCWindowProblem, WindowData
 
-ONLINE_ALGORITHMS = ("mde", "oracle")  # extended by registry (nsga2, pso)
+# the baselines run the same loop without an optimiser: the controller of DC eq. 2 is given the
+# true p(t) (oracle) or Table 1's nominal parameters for the whole run (nominal: no tuning at all)
+BASELINES = ("oracle", "nominal")
+ONLINE_ALGORITHMS = ("mde",) + BASELINES  # extended by registry (nsga2, pso)
 
 
 def _vec(n: int, doc: str, default) -> Field:
@@ -233,7 +236,8 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
                             seed_fraction=mm["seed_fraction"], decision_rule=dc["rule"], decision_set=dc["set"],
                             weights=tuple(dc["weights"]), eta=dc["eta"],
                             violation_measure=cfg["optimiser"]["violation_measure"], cap=mm["cap"])
-    optimise = None if algorithm == "oracle" else make_optimiser(algorithm, cfg, variant)
+    optimise = None if algorithm in BASELINES else make_optimiser(algorithm, cfg, variant)
+    p_nominal = nominal_parameters()
     memory = None
     front_X = np.empty((0, 6))
     front_J = np.empty((0, 2))
@@ -256,6 +260,8 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
         y_ctrl = y[end]
         if algorithm == "oracle":
             p_applied[k + 1] = p_raw[k + 1] = p_true[k + 1]
+        elif algorithm == "nominal":
+            p_applied[k + 1] = p_raw[k + 1] = p_nominal
         else:
             prev_applied, prev_raw = p_applied[k], p_raw[k]
             # DC eq. 28's state; None until the filter has started (filter.init) or with kind none

@@ -11,7 +11,7 @@ SCHEMA = dc_motor.SCHEMA
 # options added after results/ was committed: left out of run keys while at their default
 # (``config.hashed_settings``), so the committed runs keep their keys
 LATE_OPTIONS = ("memory.cap", "memory.nds_count")
-BUILTIN = ("mde", "oracle")
+BUILTIN = ("mde",) + dc_motor.BASELINES
 
 
 def algorithm_names() -> tuple[str, ...]:
@@ -52,8 +52,8 @@ def check(cfg: dict) -> None:
 
 
 def deterministic(cfg: dict, algorithm: str) -> bool:
-    """The oracle uses no random numbers unless measurement noise is on."""
-    return algorithm == "oracle" and not any(cfg["plant"]["noise_std"])
+    """The baselines (oracle, nominal) use no random numbers unless measurement noise is on."""
+    return algorithm in dc_motor.BASELINES and not any(cfg["plant"]["noise_std"])
 
 
 def execute(cfg: dict, algorithm: dict, variant: dict, seed: int) -> tuple[dict, dict]:

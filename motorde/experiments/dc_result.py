@@ -47,7 +47,7 @@ def summarise_run(cfg: dict, algorithm: str, t: np.ndarray, x: np.ndarray, y: np
     else:
         mean_e, max_e, std_e = float(abs_err.mean()), float(abs_err.max()), float(abs_err.std())
     uk = u[nw + 1:][np.isfinite(u[nw + 1:])]
-    oracle = algorithm == "oracle"
+    oracle = algorithm in ("oracle", "nominal")  # no optimiser: no front, no choice (dc_motor.BASELINES)
     row = {
         "mean_abs_error": mean_e,
         "max_abs_error": max_e,

@@ -1,4 +1,4 @@
-"""Algorithm 1 closed loop: timing, the oracle baseline and short MDE runs."""
+"""Algorithm 1 closed loop: timing, the baselines and MDE runs (short, and full ones that must tune)."""
 import numpy as np
 import pytest
 
@@ -61,3 +61,21 @@ def test_same_seed_same_run_different_seed_different_run():
     d = dc_motor.closed_loop(c, "mde", v, 3, 11)
     np.testing.assert_array_equal(a.arrays["p_raw"], b.arrays["p_raw"])
     assert not np.array_equal(a.arrays["p_raw"], d.arrays["p_raw"])
+
+
+def nominal_error() -> float:
+    """Mean |e| of the controller left at Table 1's nominal p (no tuning): the bar to beat."""
+    return dc_motor.closed_loop(cfg(), "nominal", None, 0, 1).row["mean_abs_error"]
+
+
+@pytest.mark.parametrize("reevaluate", [True, False])
+def test_full_runs_beat_the_untuned_controller_only_with_a_fresh_memory(reevaluate):
+    # Full 3 s runs (numba engine). With the memory re-evaluated on each window (reading note 6)
+    # the optimiser must do better than no tuning at all; with stale J the memory freezes on an
+    # old estimate and the loop diverges (docs/reproduction.md: 5 of 5 runs).
+    r = dc_motor.closed_loop(cfg(memory__reevaluate=reevaluate), "mde",
+                             {"name": "best/1/bin", "F": 0.6, "K": 0.0}, 0, 20171029)
+    if reevaluate:
+        assert not r.row["diverged"] and r.row["mean_abs_error"] < 0.5 * nominal_error()
+    else:
+        assert r.row["diverged"] or r.row["mean_abs_error"] > nominal_error()

@@ -338,7 +338,9 @@ def test_full_default_run_is_stable(seed):
     res = _run(_cfg(), seed)
     assert not res.row["diverged"]
     assert np.isfinite(res.arrays["x"]).all() and np.isfinite(res.arrays["u"]).all()
-    assert res.row["mean_abs_error"] < 5.0 and res.row["u_violations"] == 0
+    # the bar is the untuned controller (Table 1's nominal p, test_nominal_baseline): ~0.87 rad/s
+    nominal = dm.closed_loop(_cfg(), "nominal", None, 0, 2017).row["mean_abs_error"]
+    assert res.row["mean_abs_error"] < nominal and res.row["u_violations"] == 0
 
 
 def _result_columns(row: dict) -> dict:
