@@ -174,6 +174,13 @@ def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None)
     from motorde.experiments.runner import plan
 
     raw = load_with_base(path)
+    if isinstance(raw, dict) and "study" in raw and "reading" not in raw:  # input of `motorde readings`
+        from motorde.experiments import readings as exr
+
+        counts = exr.plan_counts(exr.load_study(path))  # resolves every screening point's configs
+        n = {phase: sum(c.values()) for phase, c in counts.items()}
+        return (f"{path}: ok (reading study, {n['screening']} screening runs, at most "
+                f"{n['followup (at most)']} follow-up and {n['fit']} fit runs)", {"family": "reading study", "runs": n})
     if is_calibration_config(raw):  # input of `motorde calibrate`, not of `motorde run`
         resolve_calibration_config(raw)
         return f"{path}: ok (cvt calibration)", {"family": "cvt calibration"}
@@ -257,6 +264,10 @@ app.command()(stats)
 
 from motorde_cli.calibrate_cmd import calibrate  # noqa: E402
 app.command()(calibrate)
+
+
+from motorde_cli.readings_cmd import readings  # noqa: E402
+app.command()(readings)
 
 
 from motorde_cli.doctor_cmd import doctor  # noqa: E402

@@ -294,6 +294,11 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
                     bench, claims_table, fig_paths, warnings, cvt_table_objs, matches, paper, summaries, dc_claims,
                     fid)
     write_markdown(doc, out_dir / "REPORT.md")
+    from motorde.analysis.readings import report_sections  # the reading study's outputs, when present
+    extra = report_sections(results_dir, out_dir)
+    if extra:  # Markdown only: the study's tables are not in the report document (index.html) yet
+        md_path = out_dir / "REPORT.md"
+        md_path.write_text(md_path.read_text(encoding="utf-8") + "\n".join(extra) + "\n", encoding="utf-8")
     write_html(doc, out_dir / "index.html")
     return ReportResult(out_dir, tables, claim_rows, fig_paths, warnings, list(dc), cvt_tables, doc)
 

@@ -49,11 +49,11 @@ def deep_merge(lower: dict, upper: dict) -> dict:
 def load_with_base(path: str | Path, _chain: tuple[Path, ...] = ()) -> dict:
     """The raw config of ``path`` with its ``base:`` chain merged underneath (``base`` removed)."""
     here = Path(path)
+    raw = load_yaml(here)  # first: it names an unreadable file (symlink loop, mode 000) in one line
     key = here.resolve()
     if key in _chain:
         loop = " -> ".join(p.name for p in (*_chain[_chain.index(key):], key))
         raise UserError(f"config {here}: base: cycle {loop}; allowed: a chain of bases that ends")
-    raw = load_yaml(here)
     if "base" not in raw:
         return raw
     base = raw.pop("base")
@@ -66,9 +66,20 @@ def load_with_base(path: str | Path, _chain: tuple[Path, ...] = ()) -> dict:
 
 
 def reading_names(root: Path | None = None) -> list[str]:
-    """Names of the reading overlays in ``configs/readings/`` (sorted)."""
+    """Names of the reading overlays in ``configs/readings/`` (sorted). Other YAML files there
+    (the reading study's ``study.yaml``, which has a top-level ``study:`` key) are not overlays."""
     folder = _readings_dir(root)
-    return sorted(p.stem for p in folder.glob("*.yaml")) if folder else []
+    if not folder:
+        return []
+    return sorted(p.stem for p in folder.glob("*.yaml") if not _is_study(p))
+
+
+def _is_study(path: Path) -> bool:
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError, UnicodeDecodeError):
+        return False
+    return isinstance(raw, dict) and "study" in raw and "reading" not in raw
 
 
 def _readings_dir(root: Path | None = None) -> Path | None:
