@@ -68,4 +68,3 @@ algorithms:
       - {name: current-to-rand/1, F: 0.5, K: 0.4}
       - {name: rand/2/dir, F: 0.5}
   - name: oracle   # controller given the true p(t): a reference, not a bound
-  - name: nominal  # controller given Table 1's nominal p for the whole run: no tuning (issue 11)
