@@ -58,7 +58,7 @@ def zoom_box(fronts: list[np.ndarray]) -> tuple[float, float]:
 
 def make_pareto(exp) -> plt.Figure | None:
     """Fig 2: filtered Pareto front per variant of one experiment; (a) whole front, (b) zoom."""
-    fronts = {v: merged_front(exp, a, v) for a, v in exp.configured() if a != "oracle"}
+    fronts = {v: merged_front(exp, a, v) for a, v in exp.configured() if a not in ("oracle", "nominal")}
     fronts = {v: J for v, J in fronts.items() if len(J)}
     if not fronts:
         return None
@@ -115,7 +115,7 @@ def best_runs(experiments: dict) -> list[tuple[str, object, object]]:
     one best run per algorithm (NSGA-II and PSO), as in the paper's Fig. 3."""
     out = []
     for name, exp in experiments.items():
-        df = exp.runs[(exp.runs["algorithm"] != "oracle") & np.isfinite(exp.runs["mean_abs_error"])]
+        df = exp.runs[(~exp.runs["algorithm"].isin(["oracle", "nominal"])) & np.isfinite(exp.runs["mean_abs_error"])]
         if df.empty or exp.family != "dc_motor":
             continue
         if df["algorithm"].nunique() > 1 or (df["algorithm"] != "mde").all():
