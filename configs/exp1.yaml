@@ -68,3 +68,4 @@ algorithms:
       - {name: current-to-rand/1, F: 0.5, K: 0.4}
       - {name: rand/2/dir, F: 0.5}
   - name: oracle   # controller given the true p(t): a reference, not a bound
+  - name: nominal  # the controller with Table 1's nominal parameters, never tuned: the bar to beat

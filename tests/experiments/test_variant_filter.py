@@ -24,7 +24,7 @@ def test_the_oracle_runs_only_when_named_or_unfiltered():
     assert _runs("exp1.yaml", ["current-to-rand/1"]) == [("mde", "current-to-rand/1")]
     assert _runs("exp1.yaml", ["current-to-rand/1", "oracle"]) == [("mde", "current-to-rand/1"), ("oracle", "oracle")]
     everything = _runs("exp1.yaml", None)
-    assert ("oracle", "oracle") in everything and len(everything) == 10
+    assert ("oracle", "oracle") in everything and ("nominal", "nominal") in everything and len(everything) == 11
 
 
 def test_an_algorithm_name_selects_all_its_variants_and_unknown_names_fail():
