@@ -32,7 +32,7 @@ import pandas as pd
 from scipy import stats as sst
 
 from motorde.analysis import statistics
-from motorde.analysis.tables import Table, to_markdown, write_table
+from motorde.analysis.tables import Table, compact_seeds, to_markdown, write_table
 from motorde.core.errors import UserError
 
 IDENTITY = ("experiment", "point", "problem", "algorithm", "variant")  # what names one run's setting
@@ -188,7 +188,7 @@ def _summary_rows(stratum: str, group: str, g: pd.DataFrame, metric: str, lower:
     v = g[metric].to_numpy(float)
     fin = v[np.isfinite(v)]
     best, worst = (np.min, np.max) if lower else (np.max, np.min)
-    return {"stratum": stratum, "group": group, "runs": int(v.size), "seeds": _compact(g["seed"]),
+    return {"stratum": stratum, "group": group, "runs": int(v.size), "seeds": compact_seeds(g["seed"]),
             "not finite": int((~np.isfinite(v)).sum()),
             "mean": float(fin.mean()) if fin.size else np.nan,
             "median": float(np.median(fin)) if fin.size else np.nan,
@@ -198,18 +198,6 @@ def _summary_rows(stratum: str, group: str, g: pd.DataFrame, metric: str, lower:
                      (float(worst(fin)) if fin.size else np.nan)}
 
 
-def _compact(seeds) -> str:
-    s = sorted(set(int(x) for x in seeds))
-    parts, i = [], 0
-    while i < len(s):
-        j = i
-        while j + 1 < len(s) and s[j + 1] == s[j] + 1:
-            j += 1
-        parts.append(str(s[i]) if i == j else f"{s[i]}-{s[j]}")
-        i = j + 1
-    return ", ".join(parts)
-
-
 def _pair(stratum: str, la: str, lb: str, ga: pd.DataFrame, gb: pd.DataFrame, metric: str, lower: bool,
           rng: np.random.Generator, n_boot: int) -> Pairwise:
     a = ga.dropna(subset=[metric]).set_index("seed")[metric]
@@ -217,8 +205,8 @@ def _pair(stratum: str, la: str, lb: str, ga: pd.DataFrame, gb: pd.DataFrame, me
     why = ""
     if set(a.index) != set(b.index):
         only_a, only_b = sorted(set(a.index) - set(b.index)), sorted(set(b.index) - set(a.index))
-        why = "seeds differ (" + "; ".join(x for x in (f"only {la}: {_compact(only_a)}" if only_a else "",
-                                                        f"only {lb}: {_compact(only_b)}" if only_b else "") if x) + ")"
+        why = "seeds differ (" + "; ".join(x for x in (f"only {la}: {compact_seeds(only_a)}" if only_a else "",
+                                                        f"only {lb}: {compact_seeds(only_b)}" if only_b else "") if x) + ")"
     else:
         sa, sb = set(ga["base_seed"].dropna()), set(gb["base_seed"].dropna())
         if sa and sb and sa != sb:  # seed i of different base seeds shares no random numbers

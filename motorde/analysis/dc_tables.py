@@ -12,7 +12,7 @@ import pandas as pd
 
 from motorde.analysis import published, statistics
 from motorde.analysis.results import REQUIRED_COLUMNS, Experiment
-from motorde.analysis.tables import Table
+from motorde.analysis.tables import Table, compact_seeds
 
 BOOTSTRAP_SEED = 20171029  # entropy of the explicit Generator of the A12 bootstrap CIs
 EXPERIMENT_LABELS = {"exp1": "Exp 1 (MDE-IIP-NDSM)", "exp2": "Exp 2 (no memory)",
@@ -20,19 +20,6 @@ EXPERIMENT_LABELS = {"exp1": "Exp 1 (MDE-IIP-NDSM)", "exp2": "Exp 2 (no memory)"
 
 
 # --- helpers ------------------------------------------------------------------------------------
-
-def compact_seeds(seeds) -> str:
-    """[0, 1, 2, 5, 7, 8] -> '0-2, 5, 7-8'."""
-    s = sorted(set(int(x) for x in seeds))
-    parts, i = [], 0
-    while i < len(s):
-        j = i
-        while j + 1 < len(s) and s[j + 1] == s[j] + 1:
-            j += 1
-        parts.append(str(s[i]) if i == j else f"{s[i]}-{s[j]}")
-        i = j + 1
-    return ", ".join(parts)
-
 
 def _ratio(ours: float, paper) -> float:
     if paper is None or not isinstance(paper, (int, float)) or paper == 0 or not np.isfinite(ours):

@@ -16,6 +16,7 @@ import pandas as pd
 import yaml
 
 from motorde.core.errors import UserError
+from motorde.experiments.config import flatten
 
 REQUIRED_COLUMNS = ("experiment", "algorithm", "variant", "seed", "mean_abs_error")
 SHIPPED_CONFIGS = Path(__file__).resolve().parents[2] / "configs"  # the repository's configs/
@@ -45,22 +46,11 @@ def shipped_config(name: str) -> tuple[str, dict] | None:
     return _shipped(str(SHIPPED_CONFIGS)).get(name)
 
 
-def _flat(d, prefix: str = "") -> dict:
-    out = {}
-    for k, v in (d or {}).items():
-        key = f"{prefix}.{k}" if prefix else str(k)
-        if isinstance(v, dict):
-            out.update(_flat(v, key))
-        else:
-            out[key] = v
-    return out
-
-
 def settings_diff(cfg: dict, reference: dict) -> list[str]:
     """Dotted keys of ``cfg`` whose values differ from ``reference`` (execution keys ignored). A key
     ``cfg`` lacks is not a difference: its runs predate that option, which ran at its default."""
-    a = {k: v for k, v in _flat(cfg).items() if k.split(".")[0] not in NOT_SETTINGS}
-    b = {k: v for k, v in _flat(reference).items() if k.split(".")[0] not in NOT_SETTINGS}
+    a = {k: v for k, v in flatten(cfg).items() if k.split(".")[0] not in NOT_SETTINGS}
+    b = {k: v for k, v in flatten(reference).items() if k.split(".")[0] not in NOT_SETTINGS}
     return sorted(k for k in a if a[k] != b.get(k))
 
 

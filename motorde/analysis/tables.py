@@ -95,3 +95,16 @@ def write_table(table: Table, out_dir: Path) -> dict[str, Path]:
     paths["md"].write_text(to_markdown(table), encoding="utf-8")
     paths["tex"].write_text(to_latex(table), encoding="utf-8")
     return paths
+
+
+def compact_seeds(seeds) -> str:
+    """[0, 1, 2, 5, 7, 8] -> '0-2, 5, 7-8'."""
+    s = sorted(set(int(x) for x in seeds))
+    parts, i = [], 0
+    while i < len(s):
+        j = i
+        while j + 1 < len(s) and s[j + 1] == s[j] + 1:
+            j += 1
+        parts.append(str(s[i]) if i == j else f"{s[i]}-{s[j]}")
+        i = j + 1
+    return ", ".join(parts)

@@ -509,3 +509,15 @@ def config_hash(cfg: dict) -> str:
     """Hash of everything that can change results (execution-only keys removed)."""
     core = {k: v for k, v in hashed_settings(cfg).items() if k not in EXECUTION_KEYS}
     return stable_hash({"results_version": RESULTS_VERSION, **core})[:16]
+
+
+def flatten(d: dict | None, prefix: str = "") -> dict:
+    """Nested mappings as dotted keys: {'a': {'b': 1}} -> {'a.b': 1} (None -> {})."""
+    out = {}
+    for k, v in (d or {}).items():
+        key = f"{prefix}.{k}" if prefix else str(k)
+        if isinstance(v, dict):
+            out.update(flatten(v, key))
+        else:
+            out[key] = v
+    return out

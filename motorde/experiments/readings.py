@@ -35,7 +35,7 @@ from typing import Any, Callable
 import numpy as np
 
 from motorde.core.errors import ConfigError, UserError
-from motorde.experiments.config import SweepPoint, _set_path, config_hash, load_yaml, resolve_points
+from motorde.experiments.config import SweepPoint, _set_path, config_hash, flatten, load_yaml, resolve_points
 from motorde.experiments.overrides import load_with_base
 
 DESIGNS = ("plackett_burman", "fractional_factorial")
@@ -454,18 +454,6 @@ def overlay_values(study: Study, coded: dict[str, int]) -> dict:
         if coded[f.name] > 0:
             for key, value in f.levels[1].items():
                 _set_path(out, key, copy.deepcopy(value), f"factors.{f.name}")
-    return out
-
-
-def flatten(d: dict, prefix: str = "") -> dict:
-    """{'a': {'b': 1}} -> {'a.b': 1}."""
-    out = {}
-    for k, v in d.items():
-        key = f"{prefix}.{k}" if prefix else str(k)
-        if isinstance(v, dict):
-            out.update(flatten(v, key))
-        else:
-            out[key] = v
     return out
 
 
