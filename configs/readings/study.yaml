@@ -69,7 +69,16 @@ factors:
     experiments: [exp1]
   - name: seed_previous
     key: memory.seed_previous
-    levels: [filtered, raw]              # reading note 8; issue 11 adds `none` (Exp 2/3 carry nothing over)
+    levels: [filtered, none]             # reading note 8 / issue 11: `none` = nothing carries over between
+                                         # windows (Exp 2/3's "memory removed"); docs/reproduction.md sec. 4
+  - name: nds_count
+    key: memory.nds_count
+    levels: [end, start]                 # mean_nds counted after the last generation, or at the window's start
+    experiments: [exp1]                  # only with the memory; docs/reproduction.md sec. 5
+  - name: memory_cap
+    key: memory.cap
+    levels: [0, 12]                      # uncapped, or floor(NP/2) members kept by L_p (docs/reproduction.md sec. 5)
+    experiments: [exp1]
   - name: seed_fraction
     key: memory.seed_fraction
     levels: [0.5, 1.0]                   # Sec. III "at most fifty percent" vs Algorithm 1 line 10 (EM u random)

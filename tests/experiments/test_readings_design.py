@@ -27,7 +27,7 @@ def test_each_block_is_a_balanced_orthogonal_screening_design():
         assert (m.T @ m == len(mine) * np.eye(len(names))).all()    # orthogonal main effects
         others = [f.name for f in STUDY.factors if f.block != block]
         assert (_codes(mine, others) == -1).all()                   # the other block at its defaults
-    assert {b: len(n) for b, n in readings.blocks(STUDY).items()} == {"dc_motor": 18, "cvt": 6}
+    assert {b: len(n) for b, n in readings.blocks(STUDY).items()} == {"dc_motor": 20, "cvt": 6}
 
 
 def test_followup_is_the_full_factorial_with_the_rest_fixed():

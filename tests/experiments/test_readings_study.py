@@ -106,7 +106,8 @@ def test_plan_counts_shared_runs_once(tmp_path):
     study = readings.load_study(tiny_study(tmp_path))
     counts = readings.plan_counts(study)
     # PB on 2 factors is the full 2^2, so the default reading is one of its 4 rows: 4 readings.
-    # exp1: 4 x (2 variants x 2 seeds + oracle); exp2/3: 4 x 4; exp4 sees only filter_kind: 2 x (2 algs x 2 seeds)
-    assert counts["screening"] == {"exp1": 20, "exp2": 16, "exp3": 16, "exp4": 8}
-    assert counts["fit"] == {"exp1": 3 * 2 + 1, "exp2": 6, "exp3": 6, "exp4": 6}
+    # exp1: 4 x (2 variants x 2 seeds + the oracle and nominal baselines); exp2/3: 4 x 4; exp4 sees
+    # only filter_kind: 2 x (2 algs x 2 seeds)
+    assert counts["screening"] == {"exp1": 24, "exp2": 16, "exp3": 16, "exp4": 8}
+    assert counts["fit"] == {"exp1": 3 * 2 + 2, "exp2": 6, "exp3": 6, "exp4": 6}
     assert not (tmp_path / "readings").exists()   # planning writes nothing
