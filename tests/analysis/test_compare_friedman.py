@@ -20,7 +20,7 @@ def test_friedman_over_the_variants_of_exp1():
     frame, _ = compare.load_runs([RESULTS])
     res = compare.compare(compare.select(frame, "mean_abs_error", experiments=["exp1"]), by="variant", n_boot=100)
     (f,) = res.friedman
-    assert f.excluded == ["oracle"]  # one deterministic run: too few seeds to block on
+    assert f.excluded == ["oracle", "nominal"]  # the two baselines: one deterministic run each, too few seeds to block on
     runs = pd.read_csv(RESULTS / "exp1" / "runs.csv")
     m = _matrix(runs[runs["algorithm"] == "mde"], "variant")[f.groups]
     ref = stats.friedmanchisquare(*m.to_numpy().T)
