@@ -186,7 +186,7 @@ def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None)
         return f"{path}: ok (cvt calibration)", {"family": "cvt calibration"}
     if isinstance(raw, dict) and "reading" in raw:
         # an overlay is not a config: it must compose with every shipped config of its family
-        name, values = load_reading(str(path))
+        name, _ = load_reading(str(path))  # checks the reading block, family included
         family = raw["reading"]["family"]
         targets = [c for c in sorted(path.resolve().parent.parent.glob("*.yaml"))
                    if (load_with_base(c) or {}).get("family") == family]

@@ -1,0 +1,28 @@
+"""`motorde validate` on a reading overlay: it must compose with every shipped config of its
+family; an overlay whose reading block lacks its family is one error line, not a traceback."""
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from motorde_cli.main import app
+
+ROOT = Path(__file__).resolve().parents[2]
+runner = CliRunner()
+
+
+def test_shipped_overlay_composes_with_its_family():
+    res = runner.invoke(app, ["validate", str(ROOT / "configs" / "readings" / "survival-j1.yaml")])
+    assert res.exit_code == 0, res.output
+    assert "composes with 4 dc_motor config(s)" in res.output  # exp1-exp4
+
+
+def test_overlay_without_family_is_one_line(tmp_path):
+    folder = tmp_path / "readings"
+    folder.mkdir()
+    bad = folder / "nofam.yaml"
+    bad.write_text("reading:\n  name: x\n  about: no family\noptimiser:\n  survival: j1\n")
+    res = runner.invoke(app, ["validate", str(bad)])
+    assert res.exit_code == 2 and isinstance(res.exception, SystemExit), res.output  # not a KeyError
+    assert "Traceback" not in res.output
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "reading" in lines[0] and "family" in lines[0], res.output
