@@ -424,35 +424,50 @@ def has_dc_runs(folder: Path) -> bool:
 
 
 def report_sections(results_dir: Path, out_dir: Path, readings_dir: Path | None = None,
-                    fit_dir: Path | None = None) -> list[str]:
-    """Markdown for REPORT.md: the claim robustness (``readings_dir``, default
-    ``<results_dir>/readings``) and the fitted reading (``fit_dir``, default
-    ``<results_dir>/paper_fit``) against the default reading in ``results_dir``. Empty when the
-    study's outputs are not there."""
-    import os
+                    fit_dir: Path | None = None) -> list:
+    """The report's sections of the reading study (``readings_dir``, default
+    ``<results_dir>/readings``) and of the fitted reading (``fit_dir``, default
+    ``<results_dir>/paper_fit``) against the default reading in ``results_dir``: a list of
+    :class:`motorde.analysis.report_doc.Section`, empty when the study's outputs are not there.
 
-    from motorde.analysis.tables import Table, to_markdown
+    They go into the report document, so REPORT.md and index.html show the same tables. The
+    main-effects figure is copied into ``<out_dir>/figures/`` because a report's figures live
+    inside its own folder (it is moved and published as one).
+    """
+    import os
+    import shutil
+
+    from motorde.analysis.report_doc import Figure, Section
+    from motorde.analysis.tables import Table
 
     results_dir, out_dir = Path(results_dir), Path(out_dir)
     readings_dir = Path(readings_dir) if readings_dir is not None else results_dir / "readings"
     fit_dir = Path(fit_dir) if fit_dir is not None else results_dir / "paper_fit"
-    md: list[str] = []
+    sections = []
     rob = readings_dir / "claim_robustness.csv"
     if rob.is_file():
         design = readings_dir / "design.csv"
         n = len(pd.read_csv(design)) if design.is_file() else 0
-        md += ["## Reading robustness", "",
-               f"{n} design points of the reading study (docs/readings.md; every point in "
-               f"`{Path(os.path.relpath(design, out_dir)).as_posix()}`): where each claim holds and which "
-               "factor decides it.", "",
-               to_markdown(Table("claim_robustness", "", pd.read_csv(rob)), heading=False), ""]
+        sec = Section("Reading robustness",
+                      [f"{n} design points of the reading study (docs/readings.md; every point in "
+                       f"`{Path(os.path.relpath(design, out_dir)).as_posix()}`): where each claim holds and which "
+                       "factor decides it."],
+                      [Table("reading_robustness", "Claims across the readings of the study", pd.read_csv(rob))])
         fig = readings_dir / "main_effects.png"
         if fig.is_file():
-            md += [f"![main effects]({Path(os.path.relpath(fig, out_dir)).as_posix()})", ""]
+            fdir = out_dir / "figures"
+            fdir.mkdir(parents=True, exist_ok=True)
+            for ext in (".png", ".pdf"):
+                if fig.with_suffix(ext).is_file():
+                    shutil.copyfile(fig.with_suffix(ext), fdir / f"readings_main_effects{ext}")
+            sec.figures.append(Figure(fdir / "readings_main_effects.png",
+                                      "each factor's main effect in the screening design"))
+        sections.append(sec)
     if has_dc_runs(fit_dir) and has_dc_runs(results_dir) and fit_dir.resolve() != results_dir.resolve():
-        cmp_ = comparison_table(fit_dir, results_dir)
-        md += ["## Fitted reading against the default and the paper", "",
-               "The fitted reading (configs/readings/paper_fit.yaml) was chosen on Tables 2-3 only; the rows "
-               "marked hold-out were not fitted. The default reading stays the default.", "",
-               to_markdown(Table("fit_vs_default", "", cmp_), heading=False), ""]
-    return md
+        sections.append(Section(
+            "Fitted reading against the default and the paper",
+            ["The fitted reading (configs/readings/paper_fit.yaml) was chosen on Tables 2-3 only; the rows "
+             "marked hold-out were not fitted. The default reading stays the default."],
+            [Table("fit_vs_default", "The fitted reading beside the default reading and the paper",
+                   comparison_table(fit_dir, results_dir))]))
+    return sections

@@ -264,7 +264,10 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
     sweeps = sweep_tables(dc)
     bench = benchmark_tables(others)
     fid = [fidelity_table(summaries, dc_claims)] if paper else []
-    tables = [dq, *perf, *wil, *([pcheck] if pcheck else []), *fid, *user_tables, *sweeps, *bench, claims_table]
+    from motorde.analysis.readings import report_sections  # the reading study's outputs, when present
+    study = report_sections(results_dir, out_dir)
+    tables = [dq, *perf, *wil, *([pcheck] if pcheck else []), *fid, *user_tables, *sweeps, *bench, claims_table,
+              *(t for sec in study for t in sec.tables)]
     for t in tables:
         write_table(t, tdir)
     claims_table.frame.to_csv(out_dir / "claims.csv", index=False)
@@ -290,15 +293,12 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
     for name, (ok, why) in matches.items():
         if not ok and name in ("exp1", "exp2", "exp3", "exp4"):
             warnings.append(f"{name}: not compared with the paper: {why}")
+    fig_paths += [f.path.with_suffix(ext) for sec in study for f in sec.figures for ext in (".png", ".pdf")
+                  if f.path.with_suffix(ext).is_file()]
     doc = _document(results_dir, out_dir, everything, dq, perf, wil, pcheck, user_tables, sweeps, sweep_figs,
                     bench, claims_table, fig_paths, warnings, cvt_table_objs, matches, paper, summaries, dc_claims,
-                    fid)
+                    fid, study)
     write_markdown(doc, out_dir / "REPORT.md")
-    from motorde.analysis.readings import report_sections  # the reading study's outputs, when present
-    extra = report_sections(results_dir, out_dir)
-    if extra:  # Markdown only: the study's tables are not in the report document (index.html) yet
-        md_path = out_dir / "REPORT.md"
-        md_path.write_text(md_path.read_text(encoding="utf-8") + "\n".join(extra) + "\n", encoding="utf-8")
     write_html(doc, out_dir / "index.html")
     return ReportResult(out_dir, tables, claim_rows, fig_paths, warnings, list(dc), cvt_tables, doc)
 
@@ -329,7 +329,7 @@ def _figs(paths: list[Path], prefix: tuple[str, ...]) -> list[Figure]:
 
 def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, user_tables, sweeps, sweep_figs, bench,
               claims_table, fig_paths, warnings, cvt_table_objs, matches, paper, summaries, dc_claims,
-              fid) -> Document:
+              fid, study=()) -> Document:
     cvt_tables = cvt_table_objs
     has_dc = any(e.family == "dc_motor" for e in experiments.values())
     papers = [n for present, n in ((bool(paper), PAPER_DC), (bool(cvt_tables), PAPER_CVT)) if present]
@@ -351,6 +351,9 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, user_tab
     if cvt_tables:
         summary.append(f"CVT readings and calibration: [docs/reproduction-cvt.md]({REASONS['CVT']}).")
     own = [t.name[5:] for t in user_tables] + [t.name[6:] for t in sweeps]
+    if study:
+        summary.append("Reading robustness and the fitted reading of the reading study: "
+                       + ", ".join(f"[{sec.title.lower()}](#{sec.anchor})" for sec in study) + ".")
     if own:
         summary.append(f"Your own experiments and sweeps: {', '.join(f'`{n}`' for n in own)} "
                        "([below](#your-experiments-and-sweeps)).")
@@ -408,6 +411,7 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, user_tab
         sections.append(cvt)
     if bench:
         sections.append(Section("Optimiser benchmarks", ["ZDT1-3, TNK and SRN: hypervolume and IGD over seeds."], bench))
+    sections += study  # the reading study (docs/readings.md): claim robustness, the fitted reading
     sections.append(Section("Provenance", _provenance(experiments)))
     if not fig_paths:
         sections.append(Section("Figures", ["No figures were produced."]))
