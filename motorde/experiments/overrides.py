@@ -108,7 +108,7 @@ def load_reading(name: str, root: Path | None = None) -> tuple[str, dict]:
                               else "a reading overlay file (none found under configs/readings/)")
     raw = load_yaml(p)
     meta = raw.pop("reading", None)
-    if not isinstance(meta, dict) or not all(isinstance(meta.get(k), str) for k in ("name", "family")):
+    if not isinstance(meta, dict) or not all(isinstance(meta.get(k), str) for k in ("name", "family", "about")):
         raise ConfigError(f"{p}: reading", meta, "a mapping with name, family and about (every overlay documents itself)")
     for key in _COMPOSITION_KEYS:
         if key in raw:

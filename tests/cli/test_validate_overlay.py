@@ -26,3 +26,13 @@ def test_overlay_without_family_is_one_line(tmp_path):
     assert "Traceback" not in res.output
     lines = [ln for ln in res.output.splitlines() if ln.strip()]
     assert len(lines) == 1 and "reading" in lines[0] and "family" in lines[0], res.output
+
+
+def test_overlay_without_about_is_one_line(tmp_path):
+    # every overlay documents itself: the message names name, family and about, and all three are required
+    bad = tmp_path / "noabout.yaml"
+    bad.write_text("reading:\n  name: x\n  family: dc_motor\noptimiser:\n  survival: j1\n")
+    res = runner.invoke(app, ["validate", str(bad)])
+    assert res.exit_code == 2 and isinstance(res.exception, SystemExit), res.output
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "about" in lines[0], res.output
