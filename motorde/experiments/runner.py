@@ -23,7 +23,7 @@ from threadpoolctl import threadpool_limits
 import motorde
 from motorde.core.errors import ConfigError, UserError
 from motorde.experiments.config import SweepPoint, config_hash, resolve_points
-from motorde.experiments.overrides import blame_set, compose
+from motorde.experiments.overrides import blame_set, compose, parse_set
 from motorde.experiments.families import get_family
 from motorde.experiments.store import (COMMON_COLUMNS, Claims, RunSpec, check_output_folder, label_columns,
                                        remove_stale_files, run_key, run_problem, store_run, write_runs_csv)
@@ -171,9 +171,26 @@ def prepare_points(config: dict | str | Path, *, out: str | None = None, seeds: 
         if val is not None:
             raw[key] = val
     try:
-        return resolve_points(raw)
+        cfg, points = resolve_points(raw)
     except ConfigError as exc:
         raise blame_set(exc, set_keys) from None
+    _refuse_swept_sets(points, list(sets or []), raw.get("sweep") or {})
+    return cfg, points
+
+
+def _refuse_swept_sets(points: list[SweepPoint], sets: list[str], sweep: dict) -> None:
+    """A ``--set`` of a key the config sweeps would be overwritten at every grid point without a
+    word, so the run would not be what the command line says: it is an error instead."""
+    swept = list(points[0].labels) if points and points[0].labels else []
+    names = dict(zip(swept, sweep))  # canonical key -> the key as written under sweep:
+    for item in sets:
+        key, value = parse_set(item)
+        for ck in swept:
+            hit = (key == ck or key.startswith(ck + ".") or ck.startswith(key + ".")
+                   or (ck in ("F", "K") and key.split(".")[-1] == ck))
+            if hit:
+                raise ConfigError(f"--set {key}", value, f"a key this config does not sweep (sweep.{names.get(ck, ck)} "
+                                  "sets it at every point: change the sweep's values instead)")
 
 
 def plan(config: dict | str | Path, variants: list[str] | None = None, **overrides) -> list[tuple[SweepPoint, list[RunSpec]]]:
