@@ -169,13 +169,14 @@ def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | Non
             "paper_minutes": [paper_t2[v]["minutes"] for v in t2["variant"]],
             "converged": t2["converged"], "iterations": t2["iterations"], "wall_seconds": t2["wall_seconds"],
             "phi1": t2["phi1"], "phi2": t2["phi2"], **{c: t2[c] for c in DESIGN_COLUMNS}})
-        table(t2df, "cvt_table_II", "Table II: goal-attainment runs (ours vs paper)")
-        n_conv = int(t2df["converged"].sum())
-        claims.append({"claim": "cvt_ga_start_sensitivity", "description": "Goal attainment is sensitive to "
-                       "its start point", "paper": "2 of 10 Table II runs converge",
-                       "reproduced": f"{n_conv} of {len(t2df)} converge",
-                       "verdict": "reproduced" if n_conv <= 3 else "not reproduced",
-                       "evidence": "tables/cvt_table_II.csv"})
+        if len(t2df):  # with no Table II runs there is nothing to judge claim D1 on (0 of 0 is no verdict)
+            table(t2df, "cvt_table_II", "Table II: goal-attainment runs (ours vs paper)")
+            n_conv = int(t2df["converged"].sum())
+            claims.append({"claim": "cvt_ga_start_sensitivity", "description": "Goal attainment is sensitive to "
+                           "its start point", "paper": "2 of 10 Table II runs converge",
+                           "reproduced": f"{n_conv} of {len(t2df)} converge",
+                           "verdict": "reproduced" if n_conv <= 3 else "not reproduced",
+                           "evidence": "tables/cvt_table_II.csv"})
         rnd = ga[ga["variant"].str.startswith("random/")]
         if len(rnd):
             claims.append({"claim": "cvt_ga_random_starts", "description": "Fraction of random feasible starts "
@@ -195,34 +196,41 @@ def write_cvt_report(results_dir: Path, out_dir: Path, written: list[Path] | Non
                            "verdict": "reproduced" if improved == 0 else "not reproduced",
                            "evidence": "runs.csv variants warm/*"})
         # Table I: single-objective optima (best converged of each) and p_A, p_B (runs 1 and 6)
-        t1 = []
-        W_ours = []
-        for obj, name in (("phi1", "p1"), ("phi2", "p2")):
-            s = ga[(ga["objective"] == obj)]
-            s = s[s["converged"].astype(bool)] if s["converged"].astype(bool).any() else s
-            b = s.loc[s[obj].idxmin()]
-            W_ours.append(float(b[obj]))
-            t1.append({"design": name, **{c: b[c] for c in DESIGN_COLUMNS}, "phi1": b["phi1"], "phi2": b["phi2"]})
-        for run, name in ((1, "pA"), (6, "pB")):
-            b = t2[t2["variant"] == f"table_II/run{run:02d}"]
-            if len(b):
-                b = b.iloc[0]
+        # W (and so Table I's normalised columns) needs a single-objective optimum of each objective;
+        # a config without the single_objective protocol has none: say so instead of failing
+        have_so = all((ga["objective"] == obj).any() for obj in ("phi1", "phi2"))
+        if not have_so and warnings is not None:
+            warnings.append("CVT Table I and W not computed: the goal-attainment runs hold no single_objective "
+                            "protocol (one optimum per objective is needed)")
+        if have_so:
+            t1 = []
+            W_ours = []
+            for obj, name in (("phi1", "p1"), ("phi2", "p2")):
+                s = ga[(ga["objective"] == obj)]
+                s = s[s["converged"].astype(bool)] if s["converged"].astype(bool).any() else s
+                b = s.loc[s[obj].idxmin()]
+                W_ours.append(float(b[obj]))
                 t1.append({"design": name, **{c: b[c] for c in DESIGN_COLUMNS}, "phi1": b["phi1"], "phi2": b["phi2"]})
-        t1df = pd.DataFrame(t1)
-        paper_t1 = {r["name"]: r for r in pub["table_I"]}
-        t1df["phi1_paper"] = [paper_t1[d]["phi"][0] for d in t1df["design"]]
-        t1df["phi2_paper"] = [paper_t1[d]["phi"][1] for d in t1df["design"]]
-        t1df["p_paper"] = [json.dumps(paper_t1[d]["p"]) for d in t1df["design"]]
-        t1df["phi1_N"] = t1df["phi1"] / W_ours[0]
-        t1df["phi2_N"] = t1df["phi2"] / W_ours[1]
-        table(t1df, "cvt_table_I", "Table I: single-objective optima and goal-attainment solutions")
-        Wp = np.array(pub["W"])
-        claims.append({"claim": "cvt_W", "description": "Normalisation W from the two single-objective optima",
-                       "paper": f"W = {Wp.tolist()}",
-                       "reproduced": f"W = [{W_ours[0]:.4f}, {W_ours[1]:.4f}] (rel. diff "
-                                     f"{100 * (W_ours[0] / Wp[0] - 1):+.1f} %, {100 * (W_ours[1] / Wp[1] - 1):+.2f} %)",
-                       "verdict": "reproduced" if abs(W_ours[1] / Wp[1] - 1) < 0.03 and abs(W_ours[0] / Wp[0] - 1) < 0.03
-                       else "partly reproduced", "evidence": "tables/cvt_table_I.csv"})
+            for run, name in ((1, "pA"), (6, "pB")):
+                b = t2[t2["variant"] == f"table_II/run{run:02d}"]
+                if len(b):
+                    b = b.iloc[0]
+                    t1.append({"design": name, **{c: b[c] for c in DESIGN_COLUMNS}, "phi1": b["phi1"], "phi2": b["phi2"]})
+            t1df = pd.DataFrame(t1)
+            paper_t1 = {r["name"]: r for r in pub["table_I"]}
+            t1df["phi1_paper"] = [paper_t1[d]["phi"][0] for d in t1df["design"]]
+            t1df["phi2_paper"] = [paper_t1[d]["phi"][1] for d in t1df["design"]]
+            t1df["p_paper"] = [json.dumps(paper_t1[d]["p"]) for d in t1df["design"]]
+            t1df["phi1_N"] = t1df["phi1"] / W_ours[0]
+            t1df["phi2_N"] = t1df["phi2"] / W_ours[1]
+            table(t1df, "cvt_table_I", "Table I: single-objective optima and goal-attainment solutions")
+            Wp = np.array(pub["W"])
+            claims.append({"claim": "cvt_W", "description": "Normalisation W from the two single-objective optima",
+                           "paper": f"W = {Wp.tolist()}",
+                           "reproduced": f"W = [{W_ours[0]:.4f}, {W_ours[1]:.4f}] (rel. diff "
+                                         f"{100 * (W_ours[0] / Wp[0] - 1):+.1f} %, {100 * (W_ours[1] / Wp[1] - 1):+.2f} %)",
+                           "verdict": "reproduced" if abs(W_ours[1] / Wp[1] - 1) < 0.03 and abs(W_ours[0] / Wp[0] - 1) < 0.03
+                           else "partly reproduced", "evidence": "tables/cvt_table_I.csv"})
         conv = ga[(ga["objective"] == "goal") & ga["converged"].astype(bool)]
         ga_pts = np.unique(np.round(conv[["phi1", "phi2"]].to_numpy(float) / [1e-5, 1e-2]) * [1e-5, 1e-2], axis=0)
 
