@@ -1348,7 +1348,7 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     have_memory = np.bool_(False)   # the reference's ``memory is not None``
     front_X = np.empty((0, D))
     front_J = np.empty((0, 2))
-    # every window's front, back to back (a front is at most the 4 NP archive slots)
+    # every window's front, back to back; 4 NP rows per window is a first guess (grown below)
     fronts = np.empty((n_win * 4 * NP, 2))
     nf = 0
     n_eval = 0
@@ -1396,6 +1396,12 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
         win[1, iw] = cj1
         win[2, iw] = n_start if nds_at_start else front_X.shape[0]
         m = front_J.shape[0]
+        if nf + m > fronts.shape[0]:
+            # the memory is unbounded without a cap, so a front can outgrow the 4 NP guess:
+            # grow geometrically (amortised O(1) per row) rather than fail
+            grown = np.empty((max(2 * fronts.shape[0], nf + m), 2))
+            grown[:nf] = fronts[:nf]
+            fronts = grown
         fronts[nf:nf + m] = front_J
         nf += m
         win[3, iw] = n_feas
