@@ -37,6 +37,8 @@ from motorde.problems.dc_window import ENGINES, QUADRATURES, ControlContext, DCW
 # true p(t) (oracle) or Table 1's nominal parameters for the whole run (nominal: no tuning at all)
 BASELINES = ("oracle", "nominal")
 ONLINE_ALGORITHMS = ("mde",) + BASELINES  # extended by registry (nsga2, pso)
+# what ``optimiser.engine: numba`` runs as one compiled call (experiments.dc_motor_fast)
+WHOLE_RUN_COMPILED = ("mde", "nsga2", "pso")
 
 
 def _vec(n: int, doc: str, default) -> Field:
@@ -162,12 +164,10 @@ SCHEMA = {
                                    "or normalised magnitude (note 4).", choices=VIOLATION_MEASURES),
         "current_to_rand_bin_base": Field(str, "r3", "Attraction vector of current-to-rand/1/bin: x_r3, or "
                                           "x_best as typeset in DC eq. 26 (note 10).", choices=CTR_BIN_BASES),
-        "engine": Field(str, "numba", "Implementation of the closed loop for algorithm mde: numba (the "
-                        "compiled kernels of motorde.kernels, whole run in one call) or numpy (the reference). "
-                        "Both draw the same random numbers. Other algorithms (nsga2, pso) run their "
-                        "optimiser in numpy; with numba the window problem's J and G, the front ranks "
-                        "and the crowding distances come from compiled kernels (same random numbers, "
-                        "same results up to J1/J2's summation order).",
+        "engine": Field(str, "numba", "Implementation of the closed loop for algorithms mde, nsga2 and pso: "
+                        "numba (the compiled kernels of motorde.kernels, whole run in one call) or numpy "
+                        "(the reference). Both draw the same random numbers; the results are the same up "
+                        "to J1/J2's summation order.",
                         choices=ENGINES),
     },
     "memory": {
@@ -227,9 +227,16 @@ def make_optimiser(algorithm: str, cfg: dict, variant: dict | None):
     return registry.online_optimiser(algorithm, cfg, (variant or {}).get("params", {}))
 
 
-def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base_seed: int) -> ClosedLoopResult:
-    """Simulate Algorithm 1 for one run. ``cfg`` is the resolved family config."""
-    if cfg["optimiser"]["engine"] == ENGINES.numba and algorithm == "mde":
+def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base_seed: int,
+                whole_run: bool = True) -> ClosedLoopResult:
+    """Simulate Algorithm 1 for one run. ``cfg`` is the resolved family config.
+
+    With ``optimiser.engine: numba`` the run of "mde", "nsga2" and "pso" is one compiled call
+    (``dc_motor_fast``). ``whole_run=False`` keeps this Python loop around the optimiser instead,
+    the window problem's J and G still compiled (for nsga2 and pso the engine before the whole
+    run was compiled, kept as its benchmark baseline and test reference: the same results).
+    """
+    if cfg["optimiser"]["engine"] == ENGINES.numba and whole_run and algorithm in WHOLE_RUN_COMPILED:
         # imported lazily: numba loads only when used
         from motorde.experiments.dc_motor_fast import fast_closed_loop
         return fast_closed_loop(cfg, algorithm, variant, seed, base_seed)
@@ -303,8 +310,8 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
                 ctx.x2_prev_window = y[np.maximum(np.arange(start, end) - 1, 0), 1]
                 ctx.p_true_window = p_true[start:end]
             window = WindowData(y[start].copy(), u[start:end].copy(), y[start + 1:end + 1].copy(), dt)
-            # engine numba here (nsga2, pso): the optimiser stays numpy, the window problem's J/G
-            # come from the compiled kernel, which is where most of the time went
+            # engine numba here (whole_run=False): the optimiser stays numpy, the window
+            # problem's J/G come from the compiled kernel
             problem = DCWindowProblem(window, ctx, p_min, p_max, u_lo, u_hi, wn["quadrature"],
                                       engine=cfg["optimiser"]["engine"])
             previous = {SEED_PREVIOUS.filtered: prev_applied, SEED_PREVIOUS.raw: prev_raw,

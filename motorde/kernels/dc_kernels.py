@@ -63,6 +63,7 @@ from __future__ import annotations
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
+from numba.core import cgutils
 from numba.extending import intrinsic, overload
 
 # --- option codes ---------------------------------------------------------------------------
@@ -191,6 +192,44 @@ def _draw_index(g, n):
         return impl
     return lambda g, n: g.integers(0, n)
 
+
+@njit(**_JIT)
+def pcg_interval(st, mx):
+    """numpy's ``random_interval(bitgen, max)``: uniform on 0..mx by masked rejection (the draw
+    of ``Generator.shuffle`` / ``permutation``), on 32-bit draws for mx < 2^32 as numpy."""
+    if mx == 0:  # numpy returns 0 without drawing
+        return np.int64(0)
+    m = np.uint64(mx)
+    mask = m
+    mask |= mask >> np.uint64(1)
+    mask |= mask >> np.uint64(2)
+    mask |= mask >> np.uint64(4)
+    mask |= mask >> np.uint64(8)
+    mask |= mask >> np.uint64(16)
+    mask |= mask >> np.uint64(32)
+    if m <= np.uint64(0xFFFFFFFF):
+        v = pcg_next32(st) & mask
+        while v > m:
+            v = pcg_next32(st) & mask
+    else:
+        v = pcg_next64(st) & mask
+        while v > m:
+            v = pcg_next64(st) & mask
+    return np.int64(v)
+
+
+@njit(**_JIT)
+def pcg_permutation(st, n, out):
+    """out[:n] <- ``Generator.permutation(n)``: arange(n), then numpy's Fisher-Yates shuffle from
+    the last position down to 1 (``_shuffle_raw`` with first = 1)."""
+    for i in range(n):
+        out[i] = i
+    for i in range(n - 1, 0, -1):
+        j = pcg_interval(st, i)
+        t = out[i]
+        out[i] = out[j]
+        out[j] = t
+
 _U64 = (1 << 64) - 1
 
 
@@ -210,6 +249,93 @@ def set_pcg_state(g: np.random.Generator, st: np.ndarray) -> None:
     s["state"]["inc"] = (int(st[2]) << 64) | int(st[3])
     s["has_uint32"], s["uinteger"] = int(st[4]), int(st[5])
     g.bit_generator.state = s
+
+
+# --- numpy's own power loop, called from compiled code ---------------------------------------
+# np.power on float64 arrays runs the inner loop numpy picked for this CPU at import; on AVX-512
+# machines that is SVML's vectorised pow, which differs from libm's pow (what ``x ** e`` compiles
+# to here) in the last bit for ~5 % of arguments. NSGA-II's SBX and polynomial mutation and the
+# L_p of DC eq. 27 are numpy power calls in the reference, so the kernels that must reproduce
+# them bit for bit call that very loop: its address is read from the ufunc object once per process
+# (``numpy_power_loop``) and passed in as an int64 (a pointer baked into the code could not go into
+# numba's on-disk cache), and ``np_power`` calls it through ``_binary_loop``.
+
+_NUMPY_POWER_LOOP: list[int] = []
+
+
+def numpy_power_loop() -> int:
+    """Address of numpy's float64 inner loop of ``np.power`` ('dd->d', the first match, which is
+    the one numpy's type resolution runs), checked against ``np.power`` on a probe.
+
+    Reads ``functions``/``ntypes``/``name``/``types`` of the PyUFuncObject (the public C struct
+    of numpy/ufuncobject.h); raises RuntimeError if the layout or the result does not match, so a
+    numpy that changed it stops the run instead of giving other floats.
+    """
+    if _NUMPY_POWER_LOOP:
+        return _NUMPY_POWER_LOOP[0]
+    import ctypes
+
+    uf = np.power
+    base = id(uf) + 2 * ctypes.sizeof(ctypes.c_ssize_t)  # after PyObject_HEAD
+    nargs = ctypes.c_int.from_address(base + 8).value
+    functions = ctypes.c_void_p.from_address(base + 16).value
+    ntypes = ctypes.c_int.from_address(base + 32).value
+    name = ctypes.c_char_p.from_address(base + 40).value
+    types_ptr = ctypes.c_void_p.from_address(base + 48).value
+    if name != b"power" or nargs != 3 or ntypes != uf.ntypes or not functions or not types_ptr:
+        raise RuntimeError("numpy's ufunc layout is not the one numpy_power_loop reads")
+    codes = ctypes.string_at(types_ptr, ntypes * nargs)
+    k = uf.types.index("dd->d")
+    d = np.dtype(np.float64).num
+    if tuple(codes[3 * k:3 * k + 3]) != (d, d, d):
+        raise RuntimeError("numpy's ufunc type table is not the one numpy_power_loop reads")
+    fptr = (ctypes.c_void_p * ntypes).from_address(functions)[k]
+    loop = ctypes.CFUNCTYPE(None, ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(ctypes.c_ssize_t),
+                            ctypes.POINTER(ctypes.c_ssize_t), ctypes.c_void_p)(fptr)
+    # arguments where SVML and libm disagree, and the exponents the kernels use
+    x = np.linspace(1e-3, 7.0, 4099)
+    for e in (-21.0, 1.0 / 21.0, 21.0, 2.0, 0.5, 3.7):
+        out, eb = np.empty_like(x), np.array([e])
+        args = (ctypes.c_void_p * 3)(x.ctypes.data, eb.ctypes.data, out.ctypes.data)
+        loop(args, (ctypes.c_ssize_t * 1)(x.size), (ctypes.c_ssize_t * 3)(8, 0, 8), None)
+        if not np.array_equal(out, np.power(x, e)):
+            raise RuntimeError("numpy's float64 power loop does not reproduce np.power")
+    _NUMPY_POWER_LOOP.append(int(fptr))
+    return _NUMPY_POWER_LOOP[0]
+
+
+@intrinsic
+def _binary_loop(typingctx, fptr, a, b, out, n):
+    """Call the numpy inner loop at address fptr on n elements: out[i] = f(a[i], b[0]) (the
+    exponent broadcast with stride 0, as numpy passes a scalar operand)."""
+    sig = types.void(fptr, a, b, out, n)
+
+    def codegen(context, builder, signature, args):
+        fp, av, bv, ov, nv = args
+        ptrs = [context.make_array(t)(context, builder, v).data for t, v in zip(signature.args[1:4], (av, bv, ov))]
+        i8p = ir.IntType(8).as_pointer()
+        intp = context.get_value_type(types.intp)
+        argv = cgutils.alloca_once(builder, i8p, size=3)
+        steps = cgutils.alloca_once(builder, intp, size=3)
+        for i, (p, stride) in enumerate(zip(ptrs, (8, 0, 8))):
+            builder.store(builder.bitcast(p, i8p), builder.gep(argv, [ir.Constant(intp, i)]))
+            builder.store(ir.Constant(intp, stride), builder.gep(steps, [ir.Constant(intp, i)]))
+        dims = cgutils.alloca_once(builder, intp)
+        builder.store(context.cast(builder, nv, signature.args[4], types.intp), dims)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p.as_pointer(), intp.as_pointer(), intp.as_pointer(), i8p])
+        builder.call(builder.inttoptr(fp, fnty.as_pointer()), [argv, dims, steps, ir.Constant(i8p, None)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@njit(**_JIT)
+def np_power(fp, x, e, ebuf, out, n):
+    """out[:n] = np.power(x[:n], e) as numpy computes it: numpy's loop at address fp
+    (``numpy_power_loop``). x, out (>= n,) contiguous float64, distinct; ebuf (1,) scratch."""
+    if n > 0:
+        ebuf[0] = e
+        _binary_loop(fp, x, ebuf, out, n)
 
 
 # --- small scalar helpers ----------------------------------------------------------------
@@ -784,12 +910,29 @@ def repair(U, lower, upper, mode, rng):
 # --- ranking, decision ------------------------------------------------------------------
 
 @njit(**_JIT)
-def lp_distance(J, idx, n_idx, w1, w2, eta, jmax0, jmax1, out):
+def lp_distance(J, idx, n_idx, w1, w2, eta, jmax0, jmax1, out, powfn=0):
     """DC eq. 27 with J* = 0 for rows ``idx[:n_idx]`` of J (N, 2): out[t] = L_p of J[idx[t]].
 
     An objective with zero range (J_max - J* = 0) contributes 0, as in the reference.
+    powfn: 0, the powers as ``np_scalar_power`` (libm beyond numpy's special exponents; the MDE
+    engine); else numpy's power loop (``numpy_power_loop``), which is the reference's
+    ``(w * term) ** eta`` and ``.sum(axis=1) ** (1 / eta)`` for every eta.
     """
     inv = 1.0 / eta
+    if powfn != 0:
+        terms = np.empty(2 * n_idx)
+        powers = np.empty(2 * n_idx)
+        sums = np.empty(n_idx)
+        ebuf = np.empty(1)
+        for t in range(n_idx):
+            r = idx[t]
+            terms[2 * t] = w1 * (np.abs((J[r, 0] - 0.0) / jmax0) if jmax0 > 0 else 0.0)
+            terms[2 * t + 1] = w2 * (np.abs((J[r, 1] - 0.0) / jmax1) if jmax1 > 0 else 0.0)
+        np_power(powfn, terms, eta, ebuf, powers, 2 * n_idx)
+        for t in range(n_idx):
+            sums[t] = powers[2 * t] + powers[2 * t + 1]
+        np_power(powfn, sums, inv, ebuf, out, n_idx)
+        return
     for t in range(n_idx):
         r = idx[t]
         t0 = np.abs((J[r, 0] - 0.0) / jmax0) if jmax0 > 0 else 0.0
@@ -848,7 +991,7 @@ def rank_secondary(J, viol, feas, n, mode, w1, w2, eta, sec):
 
 
 @njit(**_JIT)
-def choose(J, viol, feas, n, rule, w1, w2, eta):
+def choose(J, viol, feas, n, rule, w1, w2, eta, powfn=0):
     """Index the decision maker picks among rows 0..n-1 (``decision.choose``, nadir = same set).
 
     No feasible member: least violation, ties by J1, then index. Otherwise the feasible member
@@ -868,7 +1011,7 @@ def choose(J, viol, feas, n, rule, w1, w2, eta):
         for t in range(nf):
             key[t] = J[idx[t], 0]
     else:
-        lp_distance(J, idx, nf, w1, w2, eta, column_max(J, idx, nf, 0), column_max(J, idx, nf, 1), key)
+        lp_distance(J, idx, nf, w1, w2, eta, column_max(J, idx, nf, 0), column_max(J, idx, nf, 1), key, powfn)
     bt = 0
     for t in range(1, nf):
         if nan_last_less(key[t], key[bt]):
@@ -1006,6 +1149,534 @@ def front_mask(J, feas, n, mask):
                 break
 
 
+# --- NSGA-II and PSO of Exp 4 (``optimisers.nsga2``, ``optimisers.pso``) -----------------------
+#
+# The window's generations of the two algorithms, drawing from the inline PCG64 stream in the
+# reference's order and shapes (permutations by numpy's shuffle, ``integers`` by Lemire, every
+# block of uniforms row-major), with the reference's expressions element by element and numpy's
+# own power loop where the reference calls np.power. Settings arrive as the float array mopt
+# (``experiments.dc_motor_fast.encode_moo_options``).
+
+ALGO_NSGA2, ALGO_PSO = range(2)                                         # dc_motor_fast.MOO_ALGORITHMS
+M_ALGO, M_GMAX, M_ETA_C, M_P_C, M_P_VAR, M_ETA_M, M_P_M, M_CHI, M_PHI1, M_PHI2, M_VMAX, M_CAP = range(12)
+N_MOPT = 12  # M_VMAX <= 0: no velocity limit (v_max null); M_CAP: the leader archive's cap
+
+
+@njit(**_JIT)
+def np_clip(v, lo, hi):
+    """np.clip of one element (NaN stays NaN)."""
+    if v < lo:
+        v = lo
+    if v > hi:
+        v = hi
+    return v
+
+
+@njit(**_JIT)
+def np_maximum(a, b):
+    """np.maximum of one element: NaN if a is NaN (b is never NaN here)."""
+    return a if (a >= b or np.isnan(a)) else b
+
+
+@njit(**_JIT)
+def front_ranks(J, idx, m, rank, counts, dom, cur):
+    """rank[idx[t]], t < m: Deb's fast non-dominated sort of the rows idx[:m] of J (., 2), 0 = not
+    dominated (``pareto.nondominated_sort`` of J[idx[:m]]; the fronts are the unique layers of the
+    dominance relation, NaN comparing False). Returns the number of fronts. counts (>= m,) int64,
+    dom (>= m, >= m) bool, cur (>= m,) int64: scratch."""
+    for a in range(m):
+        counts[a] = 0
+    for a in range(m):
+        a0 = J[idx[a], 0]
+        a1 = J[idx[a], 1]
+        for b in range(m):
+            d = dominates2(a0, a1, J[idx[b], 0], J[idx[b], 1])
+            dom[a, b] = d
+            if d:
+                counts[b] += 1
+    nc = 0
+    for a in range(m):
+        if counts[a] == 0:
+            cur[nc] = a
+            nc += 1
+    r = 0
+    while nc > 0:
+        for t in range(nc):
+            rank[idx[cur[t]]] = r
+            counts[cur[t]] = -1  # ranked: never 0 again
+        for t in range(nc):
+            for b in range(m):
+                if dom[cur[t], b]:
+                    counts[b] -= 1
+        nc = 0
+        for a in range(m):
+            if counts[a] == 0:
+                cur[nc] = a
+                nc += 1
+        r += 1
+    return r
+
+
+@njit(**_JIT)
+def constrained_rank_into(J, viol, feas, n, rank, rk):
+    """rank (n,): ``nsga2.constrained_rank`` of rows 0..n-1. Feasible rows: their non-dominated
+    front; infeasible rows: after the last feasible front, one front per distinct violation
+    (np.unique: ascending, NaN last and equal to NaN). rk: the ranking scratch of ``moo_workspace``."""
+    idx, idx2, counts, dom, cur = rk[0], rk[1], rk[2], rk[3], rk[4]
+    nf = 0
+    ni = 0
+    for i in range(n):
+        if feas[i]:
+            idx[nf] = i
+            nf += 1
+        else:
+            idx2[ni] = i
+            ni += 1
+    n_fronts = 0
+    if nf > 0:
+        n_fronts = front_ranks(J, idx, nf, rank, counts, dom, cur)
+    for t in range(1, ni):  # insertion sort by violation; ties keep index order
+        q = idx2[t]
+        j = t
+        while j > 0 and nan_last_less(viol[q], viol[idx2[j - 1]]):
+            idx2[j] = idx2[j - 1]
+            j -= 1
+        idx2[j] = q
+    dense = 0
+    for t in range(ni):
+        if t > 0:
+            a = viol[idx2[t]]
+            b = viol[idx2[t - 1]]
+            if not (a == b or (np.isnan(a) and np.isnan(b))):
+                dense += 1
+        rank[idx2[t]] = n_fronts + dense
+
+
+@njit(**_JIT)
+def by_rank(rank, n, base, gstart):
+    """base[:n]: rows 0..n-1 ordered by rank, index order within a rank (a stable counting sort);
+    gstart[r]..gstart[r+1]: the positions of rank r. Ranks are < n. Returns the number of ranks."""
+    n_r = 0
+    for i in range(n):
+        n_r = max(n_r, rank[i] + 1)
+    for r in range(n_r + 1):
+        gstart[r] = 0
+    for i in range(n):
+        gstart[rank[i] + 1] += 1
+    for r in range(n_r):
+        gstart[r + 1] += gstart[r]
+    for i in range(n):  # gstart[r] is the next free slot of rank r, then restored below
+        base[gstart[rank[i]]] = i
+        gstart[rank[i]] += 1
+    for r in range(n_r, 0, -1):
+        gstart[r] = gstart[r - 1]
+    gstart[0] = 0
+    return n_r
+
+
+@njit(**_JIT)
+def crowding_into(J, rank, n, dist, cw):
+    """dist (n,): ``nsga2.crowding_distance(J[:n], rank[:n])``.
+
+    Non-finite objectives are replaced by their column's largest finite value (0 when there is
+    none); per objective the members of each front are ordered by (value, index), the order of the
+    reference's stable lexsort, the two extremes get +inf and the others (f_next - f_prev) / span
+    (0 for a zero span), added objective after objective. cw: the crowding scratch of
+    ``moo_workspace``."""
+    Jf, base, order, gstart = cw[0], cw[1], cw[2], cw[3]
+    for k in range(2):
+        cmax = -np.inf
+        for i in range(n):
+            if np.isfinite(J[i, k]) and J[i, k] > cmax:
+                cmax = J[i, k]
+        repl = cmax if np.isfinite(cmax) else 0.0
+        for i in range(n):
+            Jf[i, k] = J[i, k] if np.isfinite(J[i, k]) else repl
+    n_r = by_rank(rank, n, base, gstart)
+    for i in range(n):
+        dist[i] = 0.0
+    for k in range(2):
+        for r in range(n_r):
+            s = gstart[r]
+            e = gstart[r + 1]
+            for t in range(s, e):  # insertion sort of the front by objective k, stable
+                q = base[t]
+                j = t
+                while j > s and Jf[q, k] < Jf[order[j - 1], k]:
+                    order[j] = order[j - 1]
+                    j -= 1
+                order[j] = q
+            span = Jf[order[e - 1], k] - Jf[order[s], k]
+            for t in range(s, e):
+                if t == s or t == e - 1:
+                    d = np.inf
+                elif span > 0:
+                    d = (Jf[order[t + 1], k] - Jf[order[t - 1], k]) / span
+                else:
+                    d = 0.0
+                dist[order[t]] += d
+
+
+@njit(**_JIT)
+def survivor_order(st, rank, crowd, n, key, order):
+    """order[:n]: ``np.lexsort((rng.random(n), -crowd, rank))`` (rank ascending, crowding
+    descending, then the n fresh uniforms key (n,), then index), drawing the n uniforms."""
+    for i in range(n):
+        key[i] = draw_double(st)
+    for i in range(n):
+        j = i
+        while j > 0:
+            q = order[j - 1]
+            if rank[i] < rank[q]:
+                before = True
+            elif rank[i] > rank[q]:
+                before = False
+            elif nan_last_less(-crowd[i], -crowd[q]):
+                before = True
+            elif nan_last_less(-crowd[q], -crowd[i]):
+                before = False
+            else:
+                before = key[i] < key[q]  # equal keys: the lower index first, as it already is
+            if not before:
+                break
+            order[j] = q
+            j -= 1
+        order[j] = i
+
+
+@njit(**_JIT)
+def tournament_into(st, rank, crowd, n, n_winners, perm, coin, winners):
+    """winners[:n_winners]: ``nsga2.tournament`` on the members 0..n-1. Competitors are consecutive
+    pairs of ceil(2 n_winners / n) concatenated permutations (each drawn whole), then one coin per
+    tournament; lower rank wins, then larger crowding, then the coin. perm (>= that many n,) int64,
+    coin (>= n_winners,) bool: scratch."""
+    n_perm = (2 * n_winners + n - 1) // n
+    for p in range(n_perm):
+        pcg_permutation(st, n, perm[p * n:(p + 1) * n])
+    for i in range(n_winners):
+        coin[i] = draw_double(st) < 0.5
+    for i in range(n_winners):
+        a = perm[2 * i]
+        b = perm[2 * i + 1]
+        a_wins = rank[a] < rank[b] or (rank[a] == rank[b] and (crowd[a] > crowd[b] or (
+            crowd[a] == crowd[b] and coin[i])))
+        winners[i] = a if a_wins else b
+
+
+@njit(**_JIT)
+def sbx_into(st, X, parents, n_pairs, lower, upper, eta, p_c, p_var, C, fp, vw):
+    """C rows 2i, 2i+1 (i < n_pairs) <- the bounded SBX children of X[parents[2i]], X[parents[2i+1]]
+    (``nsga2.sbx``; C (2 n_pairs, 6)). Draws pair (n_pairs), var, u, swap (n_pairs, 6 each) in this
+    order; the powers of the crossed variables go through numpy's loop fp. vw: the variation scratch
+    of ``moo_workspace``."""
+    flag, u, ent, a1, a2, ebuf = vw[0], vw[1], vw[2], vw[3], vw[4], vw[5]
+    n = n_pairs
+    for i in range(n):
+        flag[i * D] = draw_double(st) < p_c  # the pair's flag, kept in its row's first slot below
+    for i in range(n):
+        pair = flag[i * D]
+        for j in range(D):
+            # var & pair & ... ; the pair flag is read before its slot is overwritten
+            flag[i * D + j] = (draw_double(st) < p_var) and pair
+    for q in range(n * D):
+        u[q] = draw_double(st)
+    nc = 0
+    for i in range(n):
+        for j in range(D):
+            swap = draw_double(st) < 0.5
+            p1 = X[parents[2 * i], j]
+            p2 = X[parents[2 * i + 1], j]
+            C[2 * i, j] = p1
+            C[2 * i + 1, j] = p2
+            if flag[i * D + j] and np.abs(p1 - p2) > 1e-14 and upper[j] > lower[j]:
+                y1 = min(p1, p2)
+                y2 = max(p1, p2)
+                delta = y2 - y1
+                a1[2 * nc] = 1.0 + 2.0 * (y1 - lower[j]) / delta
+                a1[2 * nc + 1] = 1.0 + 2.0 * (upper[j] - y2) / delta
+                ent[nc] = (i * D + j) * 2 + (1 if swap else 0)
+                nc += 1
+    np_power(fp, a1, -(eta + 1.0), ebuf, a2, 2 * nc)  # beta ** -(eta + 1)
+    for t in range(2 * nc):
+        uu = u[ent[t // 2] // 2]
+        alpha = 2.0 - a2[t]
+        a1[t] = uu * alpha if uu <= 1.0 / alpha else 1.0 / np_maximum(2.0 - uu * alpha, 1e-300)
+    np_power(fp, a1, 1.0 / (eta + 1.0), ebuf, a2, 2 * nc)  # beta_q
+    for t in range(nc):
+        q = ent[t] // 2
+        i = q // D
+        j = q % D
+        p1 = C[2 * i, j]
+        p2 = C[2 * i + 1, j]
+        y1 = min(p1, p2)
+        y2 = max(p1, p2)
+        delta = y2 - y1
+        c1 = np_clip(0.5 * ((y1 + y2) - a2[2 * t] * delta), lower[j], upper[j])
+        c2 = np_clip(0.5 * ((y1 + y2) + a2[2 * t + 1] * delta), lower[j], upper[j])
+        if ent[t] % 2 == 1:
+            c1, c2 = c2, c1
+        C[2 * i, j] = c1
+        C[2 * i + 1, j] = c2
+
+
+@njit(**_JIT)
+def polynomial_mutation_into(st, C, n, lower, upper, eta, p_m, fp, vw):
+    """C[:n] (6 columns) <- ``nsga2.polynomial_mutation`` of C[:n], in place: draws mut, then u
+    (n, 6 each); each mutated variable moves by Deb's bounded polynomial step, its two powers
+    through numpy's loop fp, then is clipped to the box. vw: as :func:`sbx_into`."""
+    flag, u, ent, a1, a2, ebuf = vw[0], vw[1], vw[2], vw[3], vw[4], vw[5]
+    for i in range(n):
+        for j in range(D):
+            flag[i * D + j] = draw_double(st) < p_m and upper[j] > lower[j]
+    nm = 0
+    for i in range(n):
+        for j in range(D):
+            uu = draw_double(st)
+            if flag[i * D + j]:
+                span = upper[j] - lower[j]
+                u[nm] = uu
+                if uu <= 0.5:
+                    a1[nm] = np_maximum(1.0 - (C[i, j] - lower[j]) / span, 0.0)
+                else:
+                    a1[nm] = np_maximum(1.0 - (upper[j] - C[i, j]) / span, 0.0)
+                ent[nm] = i * D + j
+                nm += 1
+    np_power(fp, a1, eta + 1.0, ebuf, a2, nm)
+    for t in range(nm):
+        uu = u[t]
+        if uu <= 0.5:
+            a1[t] = np_maximum(2.0 * uu + (1.0 - 2.0 * uu) * a2[t], 0.0)
+        else:
+            a1[t] = np_maximum(2.0 * (1.0 - uu) + 2.0 * (uu - 0.5) * a2[t], 0.0)
+    np_power(fp, a1, 1.0 / (eta + 1.0), ebuf, a2, nm)
+    for t in range(nm):
+        i = ent[t] // D
+        j = ent[t] % D
+        dq = a2[t] - 1.0 if u[t] <= 0.5 else 1.0 - a2[t]
+        span = upper[j] - lower[j]
+        C[i, j] = np_clip(C[i, j] + dq * span, lower[j], upper[j])
+
+
+@njit(**_JIT)
+def rank_and_crowding_into(J, viol, feas, n, rank, crowd, ws):
+    """``nsga2.rank_and_crowding`` of rows 0..n-1: rank (n,) int64, crowd (n,)."""
+    constrained_rank_into(J, viol, feas, n, rank, ws[2])
+    crowding_into(J, rank, n, crowd, ws[3])
+
+
+@njit(**_JIT)
+def nsga2_generation(st, W, pop, rank, crowd, ws, mopt, fp):
+    """One generation of ``nsga2.nsga2_optimise`` on the window W, pop (NP rows) and its rank and
+    crowding replaced by the survivors': offspring (tournament, SBX, mutation), their evaluation,
+    the (mu + lambda) survival of parents U children."""
+    X, J, G, viol, feas = pop
+    NP = X.shape[0]
+    mX, mJ, mG, mv, mf, mrank, mcrowd, key, order = ws[0]
+    cX, cJ, cG, cv, cf = ws[1]
+    vw = ws[4]
+    perm, coin, parents = ws[5]
+    lower = W[W_LOWER]
+    upper = W[W_UPPER]
+    n_pairs = (NP + 1) // 2
+    tournament_into(st, rank, crowd, NP, 2 * n_pairs, perm, coin, parents)
+    sbx_into(st, X, parents, n_pairs, lower, upper, mopt[M_ETA_C], mopt[M_P_C], mopt[M_P_VAR], cX, fp, vw)
+    polynomial_mutation_into(st, cX, NP, lower, upper, mopt[M_ETA_M], mopt[M_P_M], fp, vw)
+    evaluate_rows(W, cX, NP, cJ, cG, cv, cf)
+    for i in range(NP):  # Population.concat(pop, child)
+        mX[i] = X[i]
+        mJ[i] = J[i]
+        mG[i] = G[i]
+        mv[i] = viol[i]
+        mf[i] = feas[i]
+        mX[NP + i] = cX[i]
+        mJ[NP + i] = cJ[i]
+        mG[NP + i] = cG[i]
+        mv[NP + i] = cv[i]
+        mf[NP + i] = cf[i]
+    rank_and_crowding_into(mJ, mv, mf, 2 * NP, mrank, mcrowd, ws)
+    survivor_order(st, mrank, mcrowd, 2 * NP, key, order)
+    for t in range(NP):
+        q = order[t]
+        X[t] = mX[q]
+        J[t] = mJ[q]
+        G[t] = mG[q]
+        viol[t] = mv[q]
+        feas[t] = mf[q]
+        rank[t] = mrank[q]
+        crowd[t] = mcrowd[q]
+
+
+@njit(**_JIT)
+def truncate_leaders(lX, lJ, nl, cap, lcrowd, zeros, cw):
+    """``pso.truncate_by_crowding``: at most cap members of the leader archive lX[:nl], lJ[:nl],
+    the cap largest crowding distances kept (stable: ties to the earlier member), in archive
+    order. Returns the new nl."""
+    if nl <= cap:
+        return nl
+    crowding_into(lJ, zeros, nl, lcrowd, cw)
+    w = 0
+    for q in range(nl):
+        pos = 0  # q's place in argsort(-crowd, kind="stable")
+        for q2 in range(nl):
+            if nan_last_less(-lcrowd[q2], -lcrowd[q]) or (q2 < q and not nan_last_less(-lcrowd[q], -lcrowd[q2])):
+                pos += 1
+        if pos < cap:
+            lX[w] = lX[q]
+            lJ[w, 0] = lJ[q, 0]
+            lJ[w, 1] = lJ[q, 1]
+            w += 1
+    return w
+
+
+@njit(**_JIT)
+def choose_leaders_into(st, lX, lJ, nl, pX, pv, NP, L, lcrowd, zeros, ab, coin, cw):
+    """L (NP, 6) <- ``pso.choose_leaders``: per particle the winner of a binary tournament between
+    two random leaders (larger crowding wins, then a coin), or, with no leader yet, between two
+    random personal bests (smaller violation wins, then a coin). Draws a, b (integers) then the
+    coins. ab (2 NP,) int64, coin (NP,) bool: scratch."""
+    if nl > 0:
+        crowding_into(lJ, zeros, nl, lcrowd, cw)
+        for q in range(2 * NP):
+            ab[q] = draw_index(st, nl)
+    else:
+        for q in range(2 * NP):
+            ab[q] = draw_index(st, NP)
+    for i in range(NP):
+        coin[i] = draw_double(st) < 0.5
+    for i in range(NP):
+        a = ab[i]
+        b = ab[NP + i]
+        if nl > 0:
+            win = a if (lcrowd[a] > lcrowd[b] or (lcrowd[a] == lcrowd[b] and coin[i])) else b
+            L[i] = lX[win]
+        else:
+            win = a if (pv[a] < pv[b] or (pv[a] == pv[b] and coin[i])) else b
+            L[i] = pX[win]
+
+
+@njit(**_JIT)
+def pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt):
+    """One generation of ``pso.pso_optimise`` on the window W: leaders, the constricted velocity
+    and position update (velocity limit, absorbing walls), the swarm's evaluation into swarm =
+    (X, V, J, G, violation, feasible), the personal-best update of pop (``better_by_feasibility``
+    and ``merge``), the leader archive (X, J) update and truncation. Returns (leaders, nl)."""
+    pX, pJ, pG, pv, pf = pop
+    X, V, sJ, sG, sv, sf = swarm
+    lX, lJ = leaders
+    NP = X.shape[0]
+    L, r1, r2, lcrowd, zeros, ab, coin = ws[6]
+    cw = ws[3]
+    lower = W[W_LOWER]
+    upper = W[W_UPPER]
+    chi = mopt[M_CHI]
+    phi1 = mopt[M_PHI1]
+    phi2 = mopt[M_PHI2]
+    v_max = mopt[M_VMAX]
+    choose_leaders_into(st, lX, lJ, nl, pX, pv, NP, L, lcrowd, zeros, ab, coin, cw)
+    for i in range(NP):
+        for j in range(D):
+            r1[i, j] = draw_double(st)
+    for i in range(NP):
+        for j in range(D):
+            r2[i, j] = draw_double(st)
+    for i in range(NP):
+        for j in range(D):
+            v = chi * (V[i, j] + phi1 * r1[i, j] * (pX[i, j] - X[i, j]) + phi2 * r2[i, j] * (L[i, j] - X[i, j]))
+            if v_max > 0:
+                vlim = v_max * (upper[j] - lower[j])
+                v = np_clip(v, -vlim, vlim)
+            x = X[i, j] + v
+            if x < lower[j] or x > upper[j]:  # absorbing walls
+                v = 0.0
+            X[i, j] = np_clip(x, lower[j], upper[j])
+            V[i, j] = v
+    evaluate_rows(W, X, NP, sJ, sG, sv, sf)
+    for i in range(NP):
+        coin[i] = draw_double(st) < 0.5
+    for i in range(NP):
+        if sf[i] and pf[i]:
+            n_dom = dominates2(sJ[i, 0], sJ[i, 1], pJ[i, 0], pJ[i, 1])
+            o_dom = dominates2(pJ[i, 0], pJ[i, 1], sJ[i, 0], sJ[i, 1])
+            take = n_dom or ((not n_dom) and (not o_dom) and coin[i])
+        elif sf[i] or pf[i]:
+            take = sf[i]
+        else:
+            take = sv[i] < pv[i]
+        if take:
+            pX[i] = X[i]
+            pJ[i] = sJ[i]
+            pG[i] = sG[i]
+            pv[i] = sv[i]
+            pf[i] = sf[i]
+    lX, lJ, nl = archive_update(lX, lJ, nl, X, sJ, sf, NP)
+    nl = truncate_leaders(lX, lJ, nl, int(mopt[M_CAP]), lcrowd, zeros, cw)
+    return (lX, lJ), nl
+
+
+@njit(**_JIT)
+def moo_workspace(NP, mopt):
+    """The scratch of :func:`moo_generations` for a population of NP, allocated once per run:
+    (merged parents U children, children, ranking, crowding, variation, tournament, PSO). The
+    crowding scratch also serves the PSO leader archive, at most NP + mopt[M_CAP] members."""
+    N2 = 2 * NP
+    NC = max(N2, NP + int(mopt[M_CAP]))
+    merged = (np.empty((N2, D)), np.empty((N2, 2)), np.empty((N2, N_CON)), np.empty(N2), np.empty(N2, np.bool_),
+              np.zeros(N2, np.int64), np.zeros(N2), np.empty(N2), np.zeros(N2, np.int64))
+    n_pairs = (NP + 1) // 2
+    child = (np.empty((2 * n_pairs, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP),
+             np.empty(NP, np.bool_))
+    rk = (np.zeros(N2, np.int64), np.zeros(N2, np.int64), np.zeros(N2, np.int64), np.zeros((N2, N2), np.bool_),
+          np.zeros(N2, np.int64))
+    cw = (np.empty((NC, 2)), np.zeros(NC, np.int64), np.zeros(NC, np.int64), np.zeros(NC + 1, np.int64))
+    nv = 2 * n_pairs * D
+    vw = (np.zeros(nv, np.bool_), np.empty(nv), np.zeros(nv, np.int64), np.empty(2 * nv), np.empty(2 * nv),
+          np.empty(1))
+    n_perm = (2 * 2 * n_pairs + NP - 1) // NP
+    tw = (np.zeros(n_perm * NP, np.int64), np.zeros(2 * n_pairs, np.bool_), np.zeros(2 * n_pairs, np.int64))
+    pw = (np.empty((NP, D)), np.empty((NP, D)), np.empty((NP, D)), np.empty(NC), np.zeros(NC, np.int64),
+          np.zeros(N2, np.int64), np.zeros(NP, np.bool_))
+    return merged, child, rk, cw, vw, tw, pw
+
+
+@njit(**_JIT)
+def moo_generations(st, W, pop, ws, aX, aJ, na, memory_on, mopt, fp):
+    """``nsga2.nsga2_optimise`` or ``pso.pso_optimise`` (mopt[M_ALGO]) from the evaluated
+    population pop: G_max generations, the memory aX[:na], aJ[:na] updated after each (the
+    survivors, or the swarm's positions). pop ends as the survivors, or the personal bests.
+    Returns (aX, aJ, na, evaluations)."""
+    X, J, G, viol, feas = pop
+    NP = X.shape[0]
+    g_max = int(mopt[M_GMAX])
+    lower = W[W_LOWER]
+    upper = W[W_UPPER]
+    if mopt[M_ALGO] == ALGO_NSGA2:
+        rank = np.zeros(NP, np.int64)
+        crowd = np.zeros(NP)
+        rank_and_crowding_into(J, viol, feas, NP, rank, crowd, ws)
+        for _g in range(g_max):
+            nsga2_generation(st, W, pop, rank, crowd, ws, mopt, fp)
+            if memory_on:
+                aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
+        return aX, aJ, na, g_max * NP
+    cap = int(mopt[M_CAP])
+    cX, cJ, cG, cv, cf = ws[1]
+    Xs = np.empty((NP, D))
+    V = np.zeros((NP, D))
+    for i in range(NP):
+        for j in range(D):
+            Xs[i, j] = np_clip(X[i, j], lower[j], upper[j])
+    leaders = (np.empty((NP + cap, D)), np.empty((NP + cap, 2)))
+    lX, lJ, nl = archive_update(leaders[0], leaders[1], np.int64(0), X, J, feas, NP)
+    nl = truncate_leaders(lX, lJ, nl, cap, ws[6][3], ws[6][4], ws[3])
+    leaders = (lX, lJ)
+    swarm = (Xs, V, cJ, cG, cv, cf)
+    for _g in range(g_max):
+        leaders, nl = pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt)
+        if memory_on:
+            aX, aJ, na = archive_update(aX, aJ, na, Xs, cJ, cf, NP)
+    return aX, aJ, na, g_max * NP
+
+
 # --- the whole run: one helper per function of the numpy reference ---------------------------
 #
 # Tuples group what the reference keeps in one object, so the helpers' signatures read like the
@@ -1081,12 +1752,14 @@ def reevaluate_memory(W, aX, aJ, na):
 
 
 @njit(**_JIT)
-def lp_best_mask(aJ, na, n_keep, w1, w2, eta, keep):
+def lp_best_mask(aJ, na, n_keep, w1, w2, eta, keep, powfn=0):
     """keep (>= na,) bool: the n_keep members of aJ[:na] with the smallest L_p (DC eq. 27, nadir
-    over the memory, stable: ties to the earlier member), as ``online._lp_best``."""
+    over the memory, stable: ties to the earlier member), as ``online._lp_best``. powfn: as
+    :func:`lp_distance`."""
     allidx = np.arange(na)
     key = np.empty(na)
-    lp_distance(aJ, allidx, na, w1, w2, eta, column_max(aJ, allidx, na, 0), column_max(aJ, allidx, na, 1), key)
+    lp_distance(aJ, allidx, na, w1, w2, eta, column_max(aJ, allidx, na, 0), column_max(aJ, allidx, na, 1), key,
+                powfn)
     for q in range(na):
         rank = 0
         for q2 in range(na):
@@ -1096,13 +1769,13 @@ def lp_best_mask(aJ, na, n_keep, w1, w2, eta, keep):
 
 
 @njit(**_JIT)
-def cap_memory(aX, aJ, na, cap, w1, w2, eta):
+def cap_memory(aX, aJ, na, cap, w1, w2, eta, powfn=0):
     """``memory.cap``: a memory aX[:na], aJ[:na] larger than cap keeps its cap L_p-best members
     in memory order (``online.solve_window``). Returns the new na."""
     if cap == 0 or na <= cap:
         return na
     keep = np.empty(na, np.bool_)
-    lp_best_mask(aJ, na, cap, w1, w2, eta, keep)
+    lp_best_mask(aJ, na, cap, w1, w2, eta, keep, powfn)
     w = 0
     for q in range(na):
         if keep[q]:
@@ -1113,7 +1786,7 @@ def cap_memory(aX, aJ, na, cap, w1, w2, eta):
 
 
 @njit(**_JIT)
-def induced_population(rng, X, aX, aJ, na, from_memory, previous, n_seed_max, lower, span, w1, w2, eta):
+def induced_population(rng, X, aX, aJ, na, from_memory, previous, n_seed_max, lower, span, w1, w2, eta, powfn=0):
     """X (NP, 6) <- the induced initial population of ``online.solve_window``.
 
     from_memory: at most n_seed_max members of the memory aX[:na], the n_seed_max best by L_p
@@ -1125,7 +1798,7 @@ def induced_population(rng, X, aX, aJ, na, from_memory, previous, n_seed_max, lo
     if from_memory:
         if na > n_seed_max:
             keep = np.empty(na, np.bool_)
-            lp_best_mask(aJ, na, n_seed_max, w1, w2, eta, keep)
+            lp_best_mask(aJ, na, n_seed_max, w1, w2, eta, keep, powfn)
             ns = 0
             for q in range(na):
                 if keep[q] and ns < NP:
@@ -1183,7 +1856,7 @@ def mde_generation(rng, W, pop, child, scratch, de):
 
 
 @njit(**_JIT)
-def decide(pop, aX, aJ, na, memory_on, set_archive, rule, w1, w2, eta, fmask):
+def decide(pop, aX, aJ, na, memory_on, set_archive, rule, w1, w2, eta, fmask, powfn=0):
     """The decision maker at the end of ``online.solve_window`` (``decision.choose``).
 
     Chooses from the memory aX[:na] (set_archive and a non-empty memory) or the population.
@@ -1200,12 +1873,12 @@ def decide(pop, aX, aJ, na, memory_on, set_archive, rule, w1, w2, eta, fmask):
     use_archive = memory_on and na > 0
     if use_archive and set_archive:
         ones = np.ones(na, np.bool_)
-        kc = choose(aJ, np.zeros(na), ones, na, rule, w1, w2, eta)
+        kc = choose(aJ, np.zeros(na), ones, na, rule, w1, w2, eta, powfn)
         chosen = aX[kc].copy()
         cj0, cj1 = aJ[kc, 0], aJ[kc, 1]
         c_feas = True
     else:
-        kc = choose(J, viol, feas, NP, rule, w1, w2, eta)
+        kc = choose(J, viol, feas, NP, rule, w1, w2, eta, powfn)
         chosen = X[kc].copy()
         cj0, cj1 = J[kc, 0], J[kc, 1]
         c_feas = feas[kc]
@@ -1229,15 +1902,61 @@ def decide(pop, aX, aJ, na, memory_on, set_archive, rule, w1, w2, eta, fmask):
     return chosen, cj0, cj1, c_feas, front_X, front_J, n_feas
 
 
+def optimiser_workspace(NP, opt):
+    """The optimiser's scratch for a population of NP: MDE's (children, scratch) when opt is the
+    DE settings tuple, :func:`moo_workspace` when it is the NSGA-II / PSO settings array."""
+
+
+@overload(optimiser_workspace)
+def _optimiser_workspace(NP, opt):
+    if isinstance(opt, types.Array):
+        return lambda NP, opt: moo_workspace(NP, opt)
+
+    def impl(NP, opt):
+        child = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP), np.empty(NP, np.bool_))
+        scratch = (np.zeros((NP, 4), np.int64), np.empty((NP, D)), np.empty((NP, D), np.bool_),
+                   np.empty(NP, np.bool_), np.zeros(NP))
+        return child, scratch
+    return impl
+
+
+def optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn):
+    """The optimiser's generations on the window W from the evaluated pop, the memory aX[:na],
+    aJ[:na] updated after each (Algorithm 1 line 25); -> (aX, aJ, na, evaluations). Chosen when
+    compiling, by the type of opt: the DE settings tuple (``mde.mde_optimise``) or the NSGA-II /
+    PSO settings array (:func:`moo_generations`, powers by numpy's loop powfn)."""
+
+
+@overload(optimise_window, inline="always")
+def _optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn):
+    if isinstance(opt, types.Array):
+        return lambda rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn: moo_generations(
+            rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn)
+
+    # MDE's loop stays in the caller (inlined): every extra level of calls above evaluate_window
+    # makes numba optimise that code once more on a cold cache
+    def impl(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn):
+        X, J, G, viol, feas = pop
+        NP = X.shape[0]
+        for _g in range(opt[0]):
+            mde_generation(rng, W, pop, ws[0], ws[1], opt)
+            if memory_on:
+                aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
+        return aX, aJ, na, opt[0] * NP
+    return impl
+
+
 @njit(**_JIT)
-def solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous, span, online, de):
-    """``online.solve_window`` with MDE as the optimiser, on the window W.
+def solve_window(rng, W, pop, ws, aX, aJ, na, have_memory, previous, span, online, opt, powfn):
+    """``online.solve_window`` on the window W, with MDE (opt: the DE settings tuple) or NSGA-II /
+    PSO (opt: their settings array mopt) as the optimiser.
 
     Memory re-evaluation (reading note 6), the induced initial population, its evaluation and
-    the memory update, the MDE generations, :func:`decide`. aX, aJ, na: the memory
-    (``have_memory``: the reference's ``memory is not None``); previous (6,): the previous p_bar
-    that seeds the population without memory members; span (6,) p_MAX - p_MIN.
-    The memory is capped (``memory.cap``, :func:`cap_memory`) before the decision.
+    the memory update, the optimiser's generations (:func:`optimise_window`; ws its scratch),
+    :func:`decide`. aX, aJ, na: the memory (``have_memory``: the reference's ``memory is not
+    None``); previous (6,): the previous p_bar that seeds the population without memory members;
+    span (6,) p_MAX - p_MIN. The memory is capped (``memory.cap``, :func:`cap_memory`) before the
+    decision. powfn: the powers of L_p (DC eq. 27), see :func:`lp_distance`.
     Returns (aX, aJ, na, have_memory, chosen, J1, J2, feasible, front_X, front_J, n_feasible,
     evaluations, n_start: the memory size the window started from, after re-evaluation, or
     the front's size without the memory).
@@ -1251,7 +1970,7 @@ def solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous,
         na = reevaluate_memory(W, aX, aJ, na)
     n_start = na if (memory_on and have_memory) else 0
     induced_population(rng, X, aX, aJ, na, memory_on and have_memory and na > 0, previous, n_seed_max,
-                       W[W_LOWER], span, w1, w2, eta)
+                       W[W_LOWER], span, w1, w2, eta, powfn)
     evaluate_rows(W, X, NP, J, G, viol, feas)
     n_eval += NP
     if memory_on:
@@ -1259,18 +1978,12 @@ def solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous,
             na = 0
         aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
         have_memory = True
-    # the optimiser, ``mde.mde_optimise``: G_max generations, the memory updated after each
-    # (Algorithm 1 line 25); its loop stays here because every extra level of calls above
-    # evaluate_window makes numba optimise that code once more on a cold cache
-    for _g in range(de[0]):
-        mde_generation(rng, W, pop, child, scratch, de)
-        if memory_on:
-            aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
-    n_eval += de[0] * NP
+    aX, aJ, na, n_gen = optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn)
+    n_eval += n_gen
     if memory_on:
-        na = cap_memory(aX, aJ, na, cap, w1, w2, eta)
+        na = cap_memory(aX, aJ, na, cap, w1, w2, eta, powfn)
     chosen, cj0, cj1, c_feas, front_X, front_J, n_feas = decide(pop, aX, aJ, na, memory_on, set_archive, rule,
-                                                                w1, w2, eta, fmask)
+                                                                w1, w2, eta, fmask, powfn)
     if not memory_on:
         n_start = front_X.shape[0]
     return aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval, n_start
@@ -1280,16 +1993,41 @@ def solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous,
 def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, simd):
     """Algorithm 1 with MDE-IIP-NDSM for one run (``dc_motor.closed_loop``, algorithm "mde").
 
-    rng: the run's optimiser Generator (STREAM_OPTIMISER). iopt (N_IOPT,), fopt (N_FOPT,): option
-    codes (see the I_* / F_* indices). x0 (3,) x(0); z (n+1, 3) standard normals of the noise
-    stream, drawn by the caller in the reference's order; noise_std (3,); p_true (n+1, 6) true
-    p(t_k) of Table 1; lower/upper (6,) p_MIN/p_MAX; wq (nw+1,) quadrature weights; scale (14,)
-    magnitude divisors.
+    rng: the run's optimiser Generator (STREAM_OPTIMISER), or its PCG64 state array. iopt
+    (N_IOPT,), fopt (N_FOPT,): option codes (see the I_* / F_* indices). x0 (3,) x(0); z (n+1, 3)
+    standard normals of the noise stream, drawn by the caller in the reference's order; noise_std
+    (3,); p_true (n+1, 6) true p(t_k) of Table 1; lower/upper (6,) p_MIN/p_MAX; wq (nw+1,)
+    quadrature weights; scale (14,) magnitude divisors; simd: J1/J2 in lockstep.
 
     Returns x, y (n+1, 3), u (n+1,), p_applied, p_raw (n+1, 6), win (5, n - nw) rows J1, J2,
     n_front, n_feasible, chosen_feasible, front_X (m, 6), front_J (m, 2), n_eval, diverged, and
     fronts (sum of n_front, 2): every window's front (J1, J2), one after the other.
     """
+    de = (iopt[I_GMAX], iopt[I_NEED_ORDER] != 0, iopt[I_RANKING], iopt[I_NIDX], iopt[I_MUT], iopt[I_CROSS],
+          fopt[F_F], fopt[F_K], fopt[F_CR], iopt[I_BOUNDS], iopt[I_TIE], iopt[I_SURVIVAL], fopt[F_W1], fopt[F_W2],
+          fopt[F_ETA])
+    return closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, simd, de, 0)
+
+
+@njit(**_JIT)
+def run_closed_loop_moo(st, iopt, fopt, mopt, x0, z, noise_std, p_true, lower, upper, wq, scale, powfn):
+    """Algorithm 1 with NSGA-II or PSO (mopt[M_ALGO]) for one run (``dc_motor.closed_loop``,
+    algorithms "nsga2" and "pso", Exp 4): the whole on-line loop in one call.
+
+    st: the run's optimiser stream as a PCG64 state array (``pcg_state``); mopt (N_MOPT,): the
+    algorithm's settings (``dc_motor_fast.encode_moo_options``); powfn: numpy's power loop
+    (``numpy_power_loop``), for SBX, the polynomial mutation and L_p. The other arguments and the
+    returned tuple are :func:`run_closed_loop`'s (the DE slots of iopt/fopt are unused); J1/J2 are
+    evaluated in lockstep.
+    """
+    return closed_loop(st, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, True, mopt, powfn)
+
+
+@njit(**_JIT)
+def closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, simd, opt, powfn):
+    """The loop of Algorithm 1 behind :func:`run_closed_loop` (opt: the DE settings tuple, powfn
+    0) and :func:`run_closed_loop_moo` (opt: mopt): plant, measurement, window problem,
+    :func:`solve_window`, filter (DC eq. 28) and control (DC eq. 2), step by step."""
     NP = iopt[I_NP]
     nw = iopt[I_NW]
     n = iopt[I_N]
@@ -1317,8 +2055,6 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     eta = fopt[F_ETA]
     alpha = fopt[F_ALPHA]
     diverge_abs = fopt[F_DIVERGE]
-    de = (iopt[I_GMAX], iopt[I_NEED_ORDER] != 0, iopt[I_RANKING], iopt[I_NIDX], iopt[I_MUT], iopt[I_CROSS],
-          fopt[F_F], fopt[F_K], fopt[F_CR], iopt[I_BOUNDS], iopt[I_TIE], iopt[I_SURVIVAL], w1, w2, eta)
     online = (NP, memory_on, iopt[I_REEVAL] != 0, iopt[I_NSEEDMAX], iopt[I_RULE], iopt[I_SET] == SET_ARCHIVE,
               w1, w2, eta, iopt[I_CAP])
     nds_at_start = iopt[I_NDSCOUNT] == NDSCOUNT_START
@@ -1334,11 +2070,9 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     y[0] = x[0] + noise_std * z[0]
     u[0] = u_init
 
-    # population, children and scratch buffers, allocated once per run
+    # population and the optimiser's scratch buffers, allocated once per run
     pop = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP), np.empty(NP, np.bool_))
-    child = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP), np.empty(NP, np.bool_))
-    scratch = (np.zeros((NP, 4), np.int64), np.empty((NP, D)), np.empty((NP, D), np.bool_),
-               np.empty(NP, np.bool_), np.zeros(NP))
+    ws = optimiser_workspace(NP, opt)
     span = upper - lower
     aX = np.empty((4 * NP, D))
     aJ = np.empty((4 * NP, 2))
@@ -1388,7 +2122,7 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
         else:
             previous = no_previous
         aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval_w, n_start = \
-            solve_window(rng, W, pop, child, scratch, aX, aJ, na, have_memory, previous, span, online, de)
+            solve_window(rng, W, pop, ws, aX, aJ, na, have_memory, previous, span, online, opt, powfn)
         n_eval += n_eval_w
 
         iw = k - nw
@@ -1396,6 +2130,10 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
         win[1, iw] = cj1
         win[2, iw] = n_start if nds_at_start else front_X.shape[0]
         m = front_J.shape[0]
+        if nf + m > fronts.shape[0]:  # an uncapped memory can outgrow the first guess
+            grown = np.empty((max(2 * fronts.shape[0], nf + m), 2))
+            grown[:nf] = fronts[:nf]
+            fronts = grown
         fronts[nf:nf + m] = front_J
         nf += m
         win[3, iw] = n_feas

@@ -54,11 +54,31 @@ def warm_dc() -> None:
 
 
 def warm_moo() -> None:
-    """NSGA-II ranking kernels (``optimisers.nsga2`` with engine "numba")."""
+    """Exp 4: ``dc_kernels.run_closed_loop_moo`` (NSGA-II and PSO, the whole run; one signature
+    serves both) as ``experiments.dc_motor_fast`` calls it, and the ranking kernels of
+    ``optimisers.nsga2`` with engine "numba" (the Python-loop baseline)."""
+    from motorde.kernels import dc_kernels as K
     from motorde.kernels import moo_kernels as M
 
     J = np.array([[1.0, 2.0], [2.0, 1.0], [3.0, 3.0]])
     M.crowding_finite(J, M.nondominated_rank(J))
+    n, nw, NP = 6, 2, 5
+    iopt = np.zeros(K.N_IOPT, np.int64)
+    iopt[K.I_NP], iopt[K.I_GMAX], iopt[K.I_NW], iopt[K.I_N], iopt[K.I_VIOL] = NP, 1, nw, n, K.VM_MAGNITUDE
+    fopt = np.zeros(K.N_FOPT)
+    fopt[K.F_DT], fopt[K.F_UMIN], fopt[K.F_UMAX], fopt[K.F_W1], fopt[K.F_W2] = 1e-3, -24.0, 24.0, 0.5, 0.5
+    fopt[K.F_ETA], fopt[K.F_ALPHA], fopt[K.F_DIVERGE] = 2.0, 0.5, 1e9
+    mopt = np.zeros(K.N_MOPT)
+    mopt[K.M_GMAX], mopt[K.M_ETA_C], mopt[K.M_P_C], mopt[K.M_P_VAR], mopt[K.M_ETA_M] = 1, 20.0, 0.9, 0.5, 20.0
+    mopt[K.M_P_M], mopt[K.M_CHI], mopt[K.M_PHI1], mopt[K.M_PHI2], mopt[K.M_VMAX] = 1 / 6, 0.7, 2.0, 2.0, 1.0
+    mopt[K.M_CAP] = NP
+    lower, upper = np.full(6, 0.5), np.full(6, 2.0)
+    for algo in (K.ALGO_NSGA2, K.ALGO_PSO):
+        mopt[K.M_ALGO] = algo
+        st = K.pcg_state(np.random.Generator(np.random.PCG64(0)))
+        K.run_closed_loop_moo(st, iopt, fopt, mopt, np.zeros(3), np.zeros((n + 1, 3)), np.zeros(3),
+                              np.ones((n + 1, 6)), lower, upper, np.full(nw + 1, 1e-3), np.ones(K.N_CON),
+                              K.numpy_power_loop())
 
 
 def warm_cvt() -> None:
