@@ -1163,6 +1163,13 @@ N_MOPT = 12  # M_VMAX <= 0: no velocity limit (v_max null); M_CAP: the leader ar
 
 
 @njit(**_JIT)
+def copy_row(A, i, B, j):
+    """A[i] = B[j] element by element (a row assignment would build two refcounted views)."""
+    for c in range(A.shape[1]):
+        A[i, c] = B[j, c]
+
+
+@njit(**_JIT)
 def np_clip(v, lo, hi):
     """np.clip of one element (NaN stays NaN)."""
     if v < lo:
@@ -1180,10 +1187,56 @@ def np_maximum(a, b):
 
 @njit(**_JIT)
 def front_ranks(J, idx, m, rank, counts, dom, cur):
-    """rank[idx[t]], t < m: Deb's fast non-dominated sort of the rows idx[:m] of J (., 2), 0 = not
-    dominated (``pareto.nondominated_sort`` of J[idx[:m]]; the fronts are the unique layers of the
-    dominance relation, NaN comparing False). Returns the number of fronts. counts (>= m,) int64,
-    dom (>= m, >= m) bool, cur (>= m,) int64: scratch."""
+    """rank[idx[t]], t < m: the non-dominated front of each row idx[:m] of J (., 2), 0 = not
+    dominated (``pareto.nondominated_sort`` of J[idx[:m]]). Returns the number of fronts.
+    counts (>= m,) int64, dom (>= m, >= m) bool, cur (>= m,) int64: scratch.
+
+    The fronts are the unique layers of the dominance relation, so any exact method gives the
+    reference's integers. Without NaN, two objectives allow a sort instead of Deb's m^2
+    comparisons: in lexicographic (J1, J2) order every dominator of a row comes before it, a front's
+    members have non-increasing J2, so a row is dominated by some member of a front exactly when it
+    is dominated by the front's latest member, and that holds for the fronts before its own and no
+    other (each member of a front is dominated from the one before): the row goes to the first
+    front whose latest member does not dominate it, found by bisection. With a NaN (which the
+    order cannot place) Deb's fast sort runs (:func:`front_ranks_pairwise`).
+    """
+    for t in range(m):
+        if np.isnan(J[idx[t], 0]) or np.isnan(J[idx[t], 1]):
+            return front_ranks_pairwise(J, idx, m, rank, counts, dom, cur)
+    for t in range(m):  # cur <- idx[:m] in lexicographic order (insertion sort)
+        q = idx[t]
+        j = t
+        while j > 0:
+            p = cur[j - 1]
+            if J[q, 0] < J[p, 0] or (J[q, 0] == J[p, 0] and J[q, 1] < J[p, 1]):
+                cur[j] = p
+                j -= 1
+            else:
+                break
+        cur[j] = q
+    n_fronts = 0
+    for t in range(m):  # counts[f]: the latest member of front f
+        q = cur[t]
+        lo = 0
+        hi = n_fronts
+        while lo < hi:  # the first front whose latest member does not dominate q
+            mid = (lo + hi) // 2
+            last = counts[mid]
+            if dominates2(J[last, 0], J[last, 1], J[q, 0], J[q, 1]):
+                lo = mid + 1
+            else:
+                hi = mid
+        counts[lo] = q
+        rank[q] = lo
+        if lo == n_fronts:
+            n_fronts += 1
+    return n_fronts
+
+
+@njit(**_JIT)
+def front_ranks_pairwise(J, idx, m, rank, counts, dom, cur):
+    """:func:`front_ranks` by Deb's fast non-dominated sort (the m^2 dominance comparisons, NaN
+    comparing False as in the reference), for rows with a NaN objective."""
     for a in range(m):
         counts[a] = 0
     for a in range(m):
@@ -1483,23 +1536,23 @@ def nsga2_generation(st, W, pop, rank, crowd, ws, mopt, fp):
     polynomial_mutation_into(st, cX, NP, lower, upper, mopt[M_ETA_M], mopt[M_P_M], fp, vw)
     evaluate_rows(W, cX, NP, cJ, cG, cv, cf)
     for i in range(NP):  # Population.concat(pop, child)
-        mX[i] = X[i]
-        mJ[i] = J[i]
-        mG[i] = G[i]
+        copy_row(mX, i, X, i)
+        copy_row(mJ, i, J, i)
+        copy_row(mG, i, G, i)
         mv[i] = viol[i]
         mf[i] = feas[i]
-        mX[NP + i] = cX[i]
-        mJ[NP + i] = cJ[i]
-        mG[NP + i] = cG[i]
+        copy_row(mX, NP + i, cX, i)
+        copy_row(mJ, NP + i, cJ, i)
+        copy_row(mG, NP + i, cG, i)
         mv[NP + i] = cv[i]
         mf[NP + i] = cf[i]
     rank_and_crowding_into(mJ, mv, mf, 2 * NP, mrank, mcrowd, ws)
     survivor_order(st, mrank, mcrowd, 2 * NP, key, order)
     for t in range(NP):
         q = order[t]
-        X[t] = mX[q]
-        J[t] = mJ[q]
-        G[t] = mG[q]
+        copy_row(X, t, mX, q)
+        copy_row(J, t, mJ, q)
+        copy_row(G, t, mG, q)
         viol[t] = mv[q]
         feas[t] = mf[q]
         rank[t] = mrank[q]
@@ -1521,7 +1574,7 @@ def truncate_leaders(lX, lJ, nl, cap, lcrowd, zeros, cw):
             if nan_last_less(-lcrowd[q2], -lcrowd[q]) or (q2 < q and not nan_last_less(-lcrowd[q], -lcrowd[q2])):
                 pos += 1
         if pos < cap:
-            lX[w] = lX[q]
+            copy_row(lX, w, lX, q)
             lJ[w, 0] = lJ[q, 0]
             lJ[w, 1] = lJ[q, 1]
             w += 1
@@ -1548,10 +1601,10 @@ def choose_leaders_into(st, lX, lJ, nl, pX, pv, NP, L, lcrowd, zeros, ab, coin, 
         b = ab[NP + i]
         if nl > 0:
             win = a if (lcrowd[a] > lcrowd[b] or (lcrowd[a] == lcrowd[b] and coin[i])) else b
-            L[i] = lX[win]
+            copy_row(L, i, lX, win)
         else:
             win = a if (pv[a] < pv[b] or (pv[a] == pv[b] and coin[i])) else b
-            L[i] = pX[win]
+            copy_row(L, i, pX, win)
 
 
 @njit(**_JIT)
@@ -1603,9 +1656,9 @@ def pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt):
         else:
             take = sv[i] < pv[i]
         if take:
-            pX[i] = X[i]
-            pJ[i] = sJ[i]
-            pG[i] = sG[i]
+            copy_row(pX, i, X, i)
+            copy_row(pJ, i, sJ, i)
+            copy_row(pG, i, sG, i)
             pv[i] = sv[i]
             pf[i] = sf[i]
     lX, lJ, nl = archive_update(lX, lJ, nl, X, sJ, sf, NP)
