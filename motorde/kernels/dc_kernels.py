@@ -196,7 +196,8 @@ def _draw_index(g, n):
 @njit(**_JIT)
 def pcg_interval(st, mx):
     """numpy's ``random_interval(bitgen, max)``: uniform on 0..mx by masked rejection (the draw
-    of ``Generator.shuffle`` / ``permutation``), on 32-bit draws for mx < 2^32 as numpy."""
+    of ``Generator.shuffle`` / ``permutation``), on 32-bit draws as numpy for mx < 2^32 (here mx
+    is a population index; numpy's 64-bit branch for larger mx is not needed)."""
     if mx == 0:  # numpy returns 0 without drawing
         return np.int64(0)
     m = np.uint64(mx)
@@ -206,15 +207,9 @@ def pcg_interval(st, mx):
     mask |= mask >> np.uint64(4)
     mask |= mask >> np.uint64(8)
     mask |= mask >> np.uint64(16)
-    mask |= mask >> np.uint64(32)
-    if m <= np.uint64(0xFFFFFFFF):
+    v = pcg_next32(st) & mask
+    while v > m:
         v = pcg_next32(st) & mask
-        while v > m:
-            v = pcg_next32(st) & mask
-    else:
-        v = pcg_next64(st) & mask
-        while v > m:
-            v = pcg_next64(st) & mask
     return np.int64(v)
 
 

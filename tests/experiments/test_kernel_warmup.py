@@ -2,10 +2,10 @@
 
 A signature the warm-up misses would be compiled on the user's first run (the cold start this
 module exists to avoid), so the test runs the warm-up, then small real runs of every compiled
-path (DC-motor MDE, Exp 4 NSGA-II and PSO on the numba window problem, the CVT simulation in
-small and large batches, its sensitivities and the solve_ivp reference right-hand side), and
-requires that no dispatcher gained a signature. In a fresh interpreter, so that the
-dispatchers start empty.
+path (DC-motor MDE, Exp 4 NSGA-II and PSO compiled whole and in the Python loop around the numba
+window problem, the CVT simulation in small and large batches, its sensitivities and the
+solve_ivp reference right-hand side), and requires that no dispatcher gained a signature. In a
+fresh interpreter, so that the dispatchers start empty.
 """
 import json
 import subprocess
@@ -48,6 +48,7 @@ for over in ("next", "window"):
     for entry in c4["algorithms"]:
         variant = {**entry["variants"][0], "params": entry.get("params", {})}
         dm.closed_loop(c4, entry["name"], variant, 0, c4["base_seed"])
+        dm.closed_loop(c4, entry["name"], variant, 0, c4["base_seed"], whole_run=False)  # the baseline
 
 from motorde.plants import cvt
 P = cvt.CVTParams(dt=0.05, t_final=0.5, rho=1000.0, r_c=0.2005, r_s=0.05, J_eq=1e-8, mu=0.3)
