@@ -1,16 +1,21 @@
-"""Benchmark: one Exp-4 closed-loop run (NSGA-II, PSO), numba-evaluated window problem vs numpy.
+"""Benchmark: one Exp-4 closed-loop run (NSGA-II, PSO), compiled whole against the engine it replaced.
 
-Usage: ``python benchmarks/bench_exp4.py [--repeats 3] [--t-final 3.0] [--out results/bench.json]``
+Usage: ``python benchmarks/bench_exp4.py [--repeats 5] [--baseline-repeats 2] [--t-final 3.0]
+[--no-numpy] [--out results/bench.json]``
 
-configs/exp4.yaml as configured (NP = 25, G_max = 50, no memory), run 0 of its base seed. Both
-engines run the same optimiser code (numpy); ``optimiser.engine: numba`` only moves the window
-problem's J and G into the compiled kernel of ``motorde.kernels.dc_kernels``. Measured in the
-same process, after a warm-up that loads the JIT cache:
+configs/exp4.yaml as configured (NP = 25, G_max = 50, no memory), run 0 of its base seed, three
+engines in the same process, after a warm-up that loads the JIT cache:
 
-* numba: median / min / max over ``--repeats`` runs;
-* numpy: one run (it is the slow one; repeating it would dominate ``make bench``).
+* compiled: ``optimiser.engine: numba``, the whole on-line loop in one call
+  (``dc_kernels.run_closed_loop_moo``); median / min / max over ``--repeats`` runs;
+* baseline: the engine before it, ``closed_loop(..., whole_run=False)``: the numpy NSGA-II / PSO
+  in the Python loop around the compiled window problem (``--baseline-repeats`` runs);
+* numpy: the reference, one run (the slow one; ``--no-numpy`` skips it).
 
-Figures go to ``results/bench.json`` under ``"exp4"`` (read, update that key, write back).
+The compiled and baseline runs alternate, so both see the same load on a shared machine; the
+ratio is the figure to trust there. The compiled engine must give the baseline's row, every
+column (``same_row_as_baseline``). Figures go to ``results/bench.json`` under ``"exp4"`` (read,
+update that key, write back).
 """
 from __future__ import annotations
 
@@ -28,6 +33,7 @@ from motorde.experiments import dc_motor as dm  # noqa: E402
 from motorde.experiments.config import resolve_config  # noqa: E402
 
 SEED = 0
+ENGINES = ("compiled", "baseline", "numpy")
 
 
 def exp4_cfg(engine: str, t_final: float) -> dict:
@@ -39,48 +45,66 @@ def exp4_cfg(engine: str, t_final: float) -> dict:
     return cfg
 
 
-def one_run(cfg: dict, algorithm: str) -> tuple[float, dict]:
-    """(wall seconds, row) of run ``SEED``, the variant built as the dc_motor family does."""
+def one_run(engine: str, t_final: float, algorithm: str) -> tuple[float, float, dict]:
+    """(wall s, CPU s, row) of run ``SEED`` on ``engine`` (one of ENGINES), the variant built as
+    the dc_motor family does."""
+    cfg = exp4_cfg("numpy" if engine == "numpy" else "numba", t_final)
     entry = next(a for a in cfg["algorithms"] if a["name"] == algorithm)
     variant = {**entry["variants"][0], "params": entry.get("params", {})}
-    t0 = time.perf_counter()
-    res = dm.closed_loop(cfg, algorithm, variant, SEED, cfg["base_seed"])
-    return time.perf_counter() - t0, res.row
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = dm.closed_loop(cfg, algorithm, variant, SEED, cfg["base_seed"], whole_run=engine != "baseline")
+    return time.perf_counter() - t0, time.process_time() - c0, res.row
 
 
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--baseline-repeats", type=int, default=2)
     ap.add_argument("--t-final", type=float, default=3.0)
+    ap.add_argument("--no-numpy", action="store_true", help="skip the numpy reference run")
     ap.add_argument("--out", type=Path, default=BENCH_JSON)
     args = ap.parse_args(argv)
     load0 = machine()
-    one_run(exp4_cfg("numba", 0.1), "nsga2")  # warm-up: numba import and cache load, not timed
+    for alg in ("nsga2", "pso"):  # warm-up: numba import and cache load, not timed
+        one_run("compiled", 0.1, alg)
+        one_run("baseline", 0.1, alg)
 
     figures: dict = {"config": {"file": "configs/exp4.yaml", "seed": SEED, "t_final": args.t_final}}
     print(f"\nExp 4 closed loop (configs/exp4.yaml, t_f = {args.t_final:g} s, run {SEED})")
-    print(f"{'algorithm':<10}{'engine':<8}{'median s':>10}{'min s':>9}{'max s':>9}{'reps':>6}{'evals/s':>11}"
-          f"{'mean_abs_error':>16}")
+    print(f"{'algorithm':<10}{'engine':<10}{'median s':>10}{'min s':>9}{'max s':>9}{'cpu s':>8}{'reps':>6}"
+          f"{'evals/s':>11}{'mean_abs_error':>16}")
+    reps = {"compiled": args.repeats, "baseline": args.baseline_repeats, "numpy": 0 if args.no_numpy else 1}
     for alg in ("nsga2", "pso"):
-        out = {}
-        for engine, reps in (("numba", args.repeats), ("numpy", 1)):
-            times, rows = [], []
-            for _ in range(reps):
-                t, row = one_run(exp4_cfg(engine, args.t_final), alg)
-                times.append(t)
-                rows.append(row)
-            s = summary(times)
-            s.update(n_evaluations=rows[-1]["n_evaluations"], evals_per_s=rows[-1]["n_evaluations"] / s["median_s"],
-                     mean_abs_error=rows[-1]["mean_abs_error"], diverged=rows[-1]["diverged"])
+        times: dict[str, list] = {e: [] for e in ENGINES}
+        rows: dict[str, dict] = {}
+        for r in range(max(reps.values())):  # interleaved: the engines share the machine's load
+            for engine in ENGINES:
+                if r < reps[engine]:
+                    wall, cpu, rows[engine] = one_run(engine, args.t_final, alg)
+                    times[engine].append((wall, cpu))
+        out: dict = {}
+        for engine in (e for e in ENGINES if times[e]):
+            s = summary([w for w, _ in times[engine]])
+            s["cpu_median_s"] = summary([c for _, c in times[engine]])["median_s"]
+            row = rows[engine]
+            s.update(n_evaluations=row["n_evaluations"], evals_per_s=row["n_evaluations"] / s["median_s"],
+                     mean_abs_error=row["mean_abs_error"], diverged=row["diverged"])
             out[engine] = s
-            print(f"{alg:<10}{engine:<8}{s['median_s']:>10.2f}{s['min_s']:>9.2f}{s['max_s']:>9.2f}{reps:>6}"
-                  f"{s['evals_per_s']:>11.0f}{s['mean_abs_error']:>16.9f}")
-        out["speedup"] = out["numpy"]["median_s"] / out["numba"]["median_s"]
-        # the same random numbers in both engines; only J1/J2's summation order differs, so the
-        # runs agree unless a last-bit difference flips a comparison
-        out["same_mean_abs_error"] = out["numpy"]["mean_abs_error"] == out["numba"]["mean_abs_error"]
-        print(f"{alg:<10}speed-up numpy/numba x{out['speedup']:.1f}; same mean_abs_error: "
-              f"{out['same_mean_abs_error']}")
+            print(f"{alg:<10}{engine:<10}{s['median_s']:>10.3f}{s['min_s']:>9.3f}{s['max_s']:>9.3f}"
+                  f"{s['cpu_median_s']:>8.3f}{s['repeats']:>6}{s['evals_per_s']:>11.0f}{s['mean_abs_error']:>16.9f}")
+        strip = lambda row: {k: v for k, v in row.items() if k != "wall_seconds"}  # noqa: E731
+        out["speedup_vs_baseline"] = out["baseline"]["median_s"] / out["compiled"]["median_s"]
+        out["cpu_speedup_vs_baseline"] = out["baseline"]["cpu_median_s"] / out["compiled"]["cpu_median_s"]
+        out["same_row_as_baseline"] = strip(rows["compiled"]) == strip(rows["baseline"])
+        line = (f"{alg:<10}compiled vs baseline x{out['speedup_vs_baseline']:.1f} wall, "
+                f"x{out['cpu_speedup_vs_baseline']:.1f} cpu; same row: {out['same_row_as_baseline']}")
+        if "numpy" in out:
+            out["speedup_vs_numpy"] = out["numpy"]["median_s"] / out["compiled"]["median_s"]
+            # the numpy reference sums J1/J2 in einsum's order: equal unless a last bit flips a comparison
+            out["same_mean_abs_error_as_numpy"] = out["numpy"]["mean_abs_error"] == out["compiled"]["mean_abs_error"]
+            line += (f"; vs numpy x{out['speedup_vs_numpy']:.1f}, same mean_abs_error: "
+                     f"{out['same_mean_abs_error_as_numpy']}")
+        print(line)
         figures[alg] = out
     figures["machine"] = {"at_start": load0, "at_end": machine()}
     merge_json(args.out, "exp4", figures)
