@@ -1,43 +1,62 @@
-"""numba kernels for the DC-motor on-line tuning loop (Algorithm 1 around MDE-IIP-NDSM).
+"""numba kernels for the DC-motor on-line tuning loop (Algorithm 1 around MDE-IIP-NDSM, and
+around NSGA-II or PSO for Exp 4).
 
 Every kernel mirrors a numpy reference function, and the whole run is composed of them the way
-the reference is (``tests/experiments/test_kernels_match_reference.py`` checks each one):
+the reference is (``tests/experiments/test_kernels_match_reference.py`` checks each one; the
+NSGA-II / PSO ones ``tests/optimisers/test_nsga2_kernels.py``, ``test_pso_kernels.py`` and
+``tests/experiments/test_exp4_whole_run.py``):
 
-=========================  ====================================================================
-kernel                     numpy reference
-=========================  ====================================================================
-``control_u``              ``controllers.inverse_dynamics.control`` (DC eq. 2) + acceleration
-``eq28_filter``            ``controllers.parameter_filter.eq28_filter`` (DC eq. 28)
-``filter_state``           ``controllers.parameter_filter.filter_state``
-``plant_step``             ``plants.dc_motor.euler_step`` (DC eq. 1)
-``evaluate_window``        ``DCWindowProblem.evaluate`` + ``core.problem.violation``
-``window_problem``         ``WindowData`` + ``ControlContext`` of ``dc_motor.closed_loop``
-``evaluate_rows``          ``core.problem.evaluate_population`` on a ``DCWindowProblem``
-``distinct_indices``       ``de_variants.distinct_indices`` (``distinct_indices_pcg``: branch-free)
-``evaluate_window_into``   ``evaluate_window``, J1/J2 optionally by ``window_objectives_simd``
-``binomial_mask``          ``de_variants.binomial_mask``
-``exponential_mask``       ``de_variants.exponential_mask``
-``mutate``                 the five mutations of ``de_variants`` (9 variants = mutation x crossover)
-``trial_vectors``          ``de_variants.trial_vectors``
-``repair``                 ``de_variants.repair``
-``rank_secondary``         ``decision.ranking_key`` + ``constrained_order`` (as a comparison)
-``child_survives``         ``selection.child_survives``
-``merge``                  ``selection.merge``
-``archive_update``         ``archive.update_archive``
-``front_mask``             ``online._front_of``
-``lp_distance``            ``decision.lp_distance`` (DC eq. 27)
-``choose``                 ``decision.choose``
-``mde_generation``         one generation of ``mde.mde_optimise`` (its loop: ``solve_window``)
-``reevaluate_memory``      ``online.solve_window``: memory re-evaluation (reading note 6)
-``lp_best_mask``           ``online._lp_best``
-``cap_memory``             ``online.solve_window``: ``memory.cap``
-``induced_population``     ``online.solve_window``: the induced initial population
-``decide``                 ``online.solve_window``: the decision and the front
-``solve_window``           ``online.solve_window`` with MDE
-``run_closed_loop``        ``experiments.dc_motor.closed_loop`` (algorithm "mde")
-=========================  ====================================================================
+============================  =============================================================================
+kernel                        numpy reference
+============================  =============================================================================
+``control_u``                 ``controllers.inverse_dynamics.control`` (DC eq. 2) + acceleration
+``eq28_filter``               ``controllers.parameter_filter.eq28_filter`` (DC eq. 28)
+``filter_state``              ``controllers.parameter_filter.filter_state``
+``plant_step``                ``plants.dc_motor.euler_step`` (DC eq. 1)
+``evaluate_window``           ``DCWindowProblem.evaluate`` + ``core.problem.violation``
+``window_problem``            ``WindowData`` + ``ControlContext`` of ``dc_motor.closed_loop``
+``evaluate_rows``             ``core.problem.evaluate_population`` on a ``DCWindowProblem``
+``distinct_indices``          ``de_variants.distinct_indices`` (``distinct_indices_pcg``: branch-free)
+``evaluate_window_into``      ``evaluate_window``, J1/J2 optionally by ``window_objectives_simd``
+``binomial_mask``             ``de_variants.binomial_mask``
+``exponential_mask``          ``de_variants.exponential_mask``
+``mutate``                    the five mutations of ``de_variants`` (9 variants = mutation x crossover)
+``trial_vectors``             ``de_variants.trial_vectors``
+``repair``                    ``de_variants.repair``
+``rank_secondary``            ``decision.ranking_key`` + ``constrained_order`` (as a comparison)
+``child_survives``            ``selection.child_survives``
+``merge``                     ``selection.merge``
+``archive_update``            ``archive.update_archive``
+``front_mask``                ``online._front_of``
+``lp_distance``               ``decision.lp_distance`` (DC eq. 27)
+``choose``                    ``decision.choose``
+``mde_generation``            one generation of ``mde.mde_optimise`` (its loop: ``solve_window``)
+``reevaluate_memory``         ``online.solve_window``: memory re-evaluation (reading note 6)
+``lp_best_mask``              ``online._lp_best``
+``cap_memory``                ``online.solve_window``: ``memory.cap``
+``induced_population``        ``online.solve_window``: the induced initial population
+``decide``                    ``online.solve_window``: the decision and the front
+``solve_window``              ``online.solve_window`` with MDE, NSGA-II or PSO
+``run_closed_loop``           ``experiments.dc_motor.closed_loop`` (algorithm "mde")
+``pcg_permutation``           ``Generator.permutation`` (numpy's shuffle)
+``np_power``                  ``np.power`` (numpy's own loop, ``numpy_power_loop``)
+``constrained_rank_into``     ``nsga2.constrained_rank`` (``front_ranks``: ``pareto.nondominated_sort``)
+``crowding_into``             ``nsga2.crowding_distance``
+``survivor_order``            the order of ``nsga2.survive``
+``tournament_into``           ``nsga2.tournament``
+``sbx_into``                  ``nsga2.sbx``
+``polynomial_mutation_into``  ``nsga2.polynomial_mutation``
+``nsga2_generation``          one generation of ``nsga2.nsga2_optimise``
+``truncate_leaders``          ``pso.truncate_by_crowding``
+``choose_leaders_into``       ``pso.choose_leaders``
+``pso_generation``            one generation of ``pso.pso_optimise`` (``better_by_feasibility``, ``merge``)
+``moo_generations``           ``nsga2.nsga2_optimise`` / ``pso.pso_optimise``
+``run_closed_loop_moo``       ``experiments.dc_motor.closed_loop`` (algorithms "nsga2", "pso")
+============================  =============================================================================
 
-The config reaches ``run_closed_loop`` as option codes (``experiments.dc_motor_fast``).
+The config reaches ``run_closed_loop`` / ``run_closed_loop_moo`` as option codes
+(``experiments.dc_motor_fast``); both run the one compiled loop ``closed_loop``, which picks the
+optimiser's generations when compiling, by the type of its settings (``optimise_window``).
 
 Randomness: the kernels draw in exactly the order and shape the numpy reference does, so the
 random stream is the same number for number; only floating-point summation order differs (see

@@ -1,4 +1,8 @@
-"""numba kernels of the NSGA-II / PSO ranking used in the Exp-4 on-line loop (``engine: numba``).
+"""numba kernels of the NSGA-II / PSO ranking in the Python on-line loop of Exp 4.
+
+With ``optimiser.engine: numba`` Exp 4 runs whole in ``dc_kernels.run_closed_loop_moo``; these two
+serve the engine before it, ``dc_motor.closed_loop(..., whole_run=False)`` (the numpy optimisers
+around the compiled window problem), which stays as the benchmark baseline and test reference.
 
 Each mirrors a numpy reference and returns the *same* result (integers, or the same floating-point
 expression in the same order), tested in ``tests/test_exp4_engines.py``:
