@@ -32,6 +32,10 @@ def test_np_power_is_numpys_power(e):
         # every length, so a partial SIMD block never differs from a full one
         for n in range(1, 20):
             assert np.array_equal(_np_power(fp, x[:n].copy(), e), np.power(x[:n], e), equal_nan=True)
+        # the kernels batch only the variables they need, numpy powers the whole block: an element's
+        # power must not depend on the length of the call or on its place in it
+        one_by_one = np.array([np.power(x[i:i + 1], e)[0] for i in range(0, x.size, 37)])
+        assert np.array_equal(one_by_one, ref[::37], equal_nan=True)
 
 
 def test_the_loop_address_is_read_once_and_checked():
