@@ -51,6 +51,8 @@ kernel                        numpy reference
 ``choose_leaders_into``       ``pso.choose_leaders``
 ``pso_generation``            one generation of ``pso.pso_optimise`` (``better_by_feasibility``, ``merge``)
 ``moo_generations``           ``nsga2.nsga2_optimise`` / ``pso.pso_optimise``
+``nondominated_rank``         ``pareto.nondominated_sort`` (the Python-loop engine, ``moo_kernels``)
+``crowding_finite``           ``nsga2.crowding_distance`` (the Python-loop engine, ``moo_kernels``)
 ``run_closed_loop_moo``       ``experiments.dc_motor.closed_loop`` (algorithms "nsga2", "pso")
 ============================  =============================================================================
 
@@ -1200,88 +1202,54 @@ def np_maximum(a, b):
 
 
 @njit(**_JIT)
-def front_ranks(J, idx, m, rank, counts, dom, cur):
+def front_ranks(J, idx, m, rank, order, last):
     """rank[idx[t]], t < m: the non-dominated front of each row idx[:m] of J (., 2), 0 = not
     dominated (``pareto.nondominated_sort`` of J[idx[:m]]). Returns the number of fronts.
-    counts (>= m,) int64, dom (>= m, >= m) bool, cur (>= m,) int64: scratch.
+    order, last (>= m,) int64: scratch.
 
     The fronts are the unique layers of the dominance relation, so any exact method gives the
-    reference's integers. Without NaN, two objectives allow a sort instead of Deb's m^2
-    comparisons: in lexicographic (J1, J2) order every dominator of a row comes before it, a front's
-    members have non-increasing J2, so a row is dominated by some member of a front exactly when it
-    is dominated by the front's latest member, and that holds for the fronts before its own and no
-    other (each member of a front is dominated from the one before): the row goes to the first
-    front whose latest member does not dominate it, found by bisection. With a NaN (which the
-    order cannot place) Deb's fast sort runs (:func:`front_ranks_pairwise`).
+    reference's integers; two objectives allow a sort instead of Deb's m^2 comparisons. A row with
+    a NaN objective compares False both ways, so it dominates nothing and nothing dominates it:
+    front 0, left out of the rest. In lexicographic (J1, J2) order every dominator of a row comes
+    before it and a front's members have non-increasing J2, so a row is dominated by some member
+    of a front exactly when it is dominated by the front's latest member, which holds for the
+    fronts before its own and no other (each member of a front is dominated from the one before):
+    the row goes to the first front whose latest member does not dominate it (bisection).
     """
-    for t in range(m):
-        if np.isnan(J[idx[t], 0]) or np.isnan(J[idx[t], 1]):
-            return front_ranks_pairwise(J, idx, m, rank, counts, dom, cur)
-    for t in range(m):  # cur <- idx[:m] in lexicographic order (insertion sort)
+    n_fronts = 0
+    k = 0
+    for t in range(m):  # order <- the NaN-free rows in lexicographic order (insertion sort)
         q = idx[t]
-        j = t
+        if np.isnan(J[q, 0]) or np.isnan(J[q, 1]):
+            rank[q] = 0
+            n_fronts = 1
+            continue
+        j = k
         while j > 0:
-            p = cur[j - 1]
+            p = order[j - 1]
             if J[q, 0] < J[p, 0] or (J[q, 0] == J[p, 0] and J[q, 1] < J[p, 1]):
-                cur[j] = p
+                order[j] = p
                 j -= 1
             else:
                 break
-        cur[j] = q
-    n_fronts = 0
-    for t in range(m):  # counts[f]: the latest member of front f
-        q = cur[t]
+        order[j] = q
+        k += 1
+    n_sorted = 0  # fronts of the sorted rows; last[f]: the latest member of front f
+    for t in range(k):
+        q = order[t]
         lo = 0
-        hi = n_fronts
+        hi = n_sorted
         while lo < hi:  # the first front whose latest member does not dominate q
             mid = (lo + hi) // 2
-            last = counts[mid]
-            if dominates2(J[last, 0], J[last, 1], J[q, 0], J[q, 1]):
+            if dominates2(J[last[mid], 0], J[last[mid], 1], J[q, 0], J[q, 1]):
                 lo = mid + 1
             else:
                 hi = mid
-        counts[lo] = q
+        last[lo] = q
         rank[q] = lo
-        if lo == n_fronts:
-            n_fronts += 1
-    return n_fronts
-
-
-@njit(**_JIT)
-def front_ranks_pairwise(J, idx, m, rank, counts, dom, cur):
-    """:func:`front_ranks` by Deb's fast non-dominated sort (the m^2 dominance comparisons, NaN
-    comparing False as in the reference), for rows with a NaN objective."""
-    for a in range(m):
-        counts[a] = 0
-    for a in range(m):
-        a0 = J[idx[a], 0]
-        a1 = J[idx[a], 1]
-        for b in range(m):
-            d = dominates2(a0, a1, J[idx[b], 0], J[idx[b], 1])
-            dom[a, b] = d
-            if d:
-                counts[b] += 1
-    nc = 0
-    for a in range(m):
-        if counts[a] == 0:
-            cur[nc] = a
-            nc += 1
-    r = 0
-    while nc > 0:
-        for t in range(nc):
-            rank[idx[cur[t]]] = r
-            counts[cur[t]] = -1  # ranked: never 0 again
-        for t in range(nc):
-            for b in range(m):
-                if dom[cur[t], b]:
-                    counts[b] -= 1
-        nc = 0
-        for a in range(m):
-            if counts[a] == 0:
-                cur[nc] = a
-                nc += 1
-        r += 1
-    return r
+        if lo == n_sorted:
+            n_sorted += 1
+    return max(n_fronts, n_sorted)
 
 
 @njit(**_JIT)
@@ -1289,7 +1257,7 @@ def constrained_rank_into(J, viol, feas, n, rank, rk):
     """rank (n,): ``nsga2.constrained_rank`` of rows 0..n-1. Feasible rows: their non-dominated
     front; infeasible rows: after the last feasible front, one front per distinct violation
     (np.unique: ascending, NaN last and equal to NaN). rk: the ranking scratch of ``moo_workspace``."""
-    idx, idx2, counts, dom, cur = rk[0], rk[1], rk[2], rk[3], rk[4]
+    idx, idx2, order, last = rk
     nf = 0
     ni = 0
     for i in range(n):
@@ -1301,7 +1269,7 @@ def constrained_rank_into(J, viol, feas, n, rank, rk):
             ni += 1
     n_fronts = 0
     if nf > 0:
-        n_fronts = front_ranks(J, idx, nf, rank, counts, dom, cur)
+        n_fronts = front_ranks(J, idx, nf, rank, order, last)
     for t in range(1, ni):  # insertion sort by violation; ties keep index order
         q = idx2[t]
         j = t
@@ -1382,6 +1350,75 @@ def crowding_into(J, rank, n, dist, cw):
                 else:
                     d = 0.0
                 dist[order[t]] += d
+
+
+@njit(**_JIT)
+def crowding_finite(Jf, rank):
+    """(N,) crowding distance of the rows of Jf (N, M = 2), all finite, within their front
+    ``rank`` (N,) >= 0: :func:`crowding_into` with its own scratch (the per-objective loop of
+    ``nsga2.crowding_distance`` for the Python-loop engine, ``moo_kernels``)."""
+    if Jf.shape[1] != 2:
+        raise ValueError("crowding_finite: two objectives")
+    n = Jf.shape[0]
+    n_r = 0
+    for i in range(n):
+        n_r = max(n_r, rank[i] + 1)
+    m = max(n, n_r)
+    dist = np.zeros(n)
+    if n > 0:
+        crowding_into(Jf, rank, n, dist, (np.empty((n, 2)), np.zeros(m, np.int64), np.zeros(m, np.int64),
+                                          np.zeros(m + 1, np.int64)))
+    return dist
+
+
+@njit(**_JIT)
+def nondominated_rank(J):
+    """Front rank (N,) int64 of every row of J (N, M), 0 = non-dominated (Deb's fast sort).
+
+    Dominance as ``pareto.dominates``: a <= b in every objective and a < b in one; a NaN
+    compares False, exactly as in numpy. Fronts are peeled in the same way as the reference.
+    """
+    n, m = J.shape
+    dom = np.zeros((n, n), np.bool_)
+    counts = np.zeros(n, np.int64)
+    for a in range(n):
+        for b in range(n):
+            le = True
+            lt = False
+            for k in range(m):
+                if not (J[a, k] <= J[b, k]):
+                    le = False
+                    break
+                if J[a, k] < J[b, k]:
+                    lt = True
+            if le and lt:
+                dom[a, b] = True
+                counts[b] += 1
+    rank = np.full(n, -1, np.int64)
+    cur = np.empty(n, np.int64)
+    nc = 0
+    for i in range(n):
+        if counts[i] == 0:
+            cur[nc] = i
+            nc += 1
+    r = 0
+    while nc > 0:
+        for t in range(nc):
+            rank[cur[t]] = r
+        for t in range(nc):
+            a = cur[t]
+            for b in range(n):
+                if dom[a, b]:
+                    counts[b] -= 1
+        for t in range(nc):
+            counts[cur[t]] = -1  # ranked: never 0 again
+        nc = 0
+        for i in range(n):
+            if counts[i] == 0:
+                cur[nc] = i
+                nc += 1
+        r += 1
+    return rank
 
 
 @njit(**_JIT)
@@ -1692,8 +1729,7 @@ def moo_workspace(NP, mopt):
     n_pairs = (NP + 1) // 2
     child = (np.empty((2 * n_pairs, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP),
              np.empty(NP, np.bool_))
-    rk = (np.zeros(N2, np.int64), np.zeros(N2, np.int64), np.zeros(N2, np.int64), np.zeros((N2, N2), np.bool_),
-          np.zeros(N2, np.int64))
+    rk = (np.zeros(N2, np.int64), np.zeros(N2, np.int64), np.zeros(N2, np.int64), np.zeros(N2, np.int64))
     cw = (np.empty((NC, 2)), np.zeros(NC, np.int64), np.zeros(NC, np.int64), np.zeros(NC + 1, np.int64))
     nv = 2 * n_pairs * D
     vw = (np.zeros(nv, np.bool_), np.empty(nv), np.zeros(nv, np.int64), np.empty(2 * nv), np.empty(2 * nv),

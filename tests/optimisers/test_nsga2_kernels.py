@@ -36,7 +36,9 @@ def _populations(n_cases: int = 400):
         if case % 7 == 0:
             J[r.integers(0, n), r.integers(0, 2)] = np.inf
         if case % 11 == 0:
-            J[r.integers(0, n), r.integers(0, 2)] = np.nan  # Deb's pairwise sort, not the bisection
+            J[r.integers(0, n), r.integers(0, 2)] = np.nan  # front 0, outside the sort
+        if case % 13 == 0:
+            J[r.random(n) < 0.4, int(r.integers(0, 2))] = np.nan  # several, or all
         v = np.where(r.random(n) < 0.3, np.round(r.random(n) * 4) / 2 + 0.5, 0.0)
         if case % 5 == 0:
             v[r.random(n) < 0.2] = np.inf
