@@ -102,7 +102,7 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
     out.mkdir(parents=True, exist_ok=True)
     design.to_csv(out / "design.csv", index=False)
     eff.to_csv(out / "effects.csv", index=False)
-    rob = ana.claim_robustness(design, factors, labels, expected=ana.ALL_CLAIMS)
+    rob = ana.claim_robustness(design, factors, labels, expected=ana.ALL_CLAIMS, blocks=groups)
     rob.to_csv(out / "claim_robustness.csv", index=False)
     (out / "summary.md").write_text(ana.summary_markdown(design, eff, rob, factors), encoding="utf-8")
     written["summary"] = out / "summary.md"

@@ -242,9 +242,19 @@ def _tested(verdict) -> bool:
     return isinstance(verdict, str) and verdict != claims_mod.NOT_TESTED
 
 
+def claim_block(claim: str) -> str:
+    """The block (family) of the factors that can change ``claim``: the CVT claims' or the DC motor's."""
+    return "cvt" if claim in CVT_CLAIM_IDS else "dc_motor"
+
+
 def claim_robustness(design: pd.DataFrame, factors: list[str], labels: dict[str, tuple[str, str]],
-                     expected: Iterable[str] = ()) -> pd.DataFrame:
+                     expected: Iterable[str] = (), blocks: dict[str, list[str]] | None = None) -> pd.DataFrame:
     """Per claim: points tested, points where it holds, and the factors that decide it.
+
+    ``blocks`` (block -> its factors, as the study groups them): a claim is then judged on the
+    baseline and the points of its own block only (:func:`claim_block`), by that block's
+    factors. The other block's points leave the claim's experiments at their default reading, so
+    they are repeats of the baseline, and their factors could only be "shared" by accident.
 
     A factor decides a claim when two tested points differ in that factor alone and the claim
     holds at one and not at the other (the follow-up full factorial has such pairs for every
@@ -261,9 +271,14 @@ def claim_robustness(design: pd.DataFrame, factors: list[str], labels: dict[str,
             rows.append({"claim": claim, "points_tested": 0, "points_holding": 0,
                          "factors_that_decide": "none: no experiment of the study tests it"})
             continue
+        rows_c, f_c = np.ones(len(design), bool), list(factors)
+        if blocks is not None and "block" in design:
+            own = claim_block(claim)
+            rows_c = ((design["block"] == own) | (design["phase"] == "baseline")).to_numpy()
+            f_c = [f for f in factors if f in blocks.get(own, [])]
         v = design[f"verdict_{claim}"].tolist()
-        tested = np.array([_tested(x) for x in v])
-        holds = np.array([_holds(x) for x in v])
+        tested = np.array([_tested(x) for x in v]) & rows_c
+        holds = np.array([_holds(x) for x in v]) & rows_c
         n_t, n_h = int(tested.sum()), int(holds.sum())
         if n_t == 0:
             decide = "none: not tested at any point"
@@ -272,7 +287,8 @@ def claim_robustness(design: pd.DataFrame, factors: list[str], labels: dict[str,
         elif n_h == n_t:
             decide = "none: holds at every point tested"
         else:
-            decide = _deciders(codes, tested, holds, factors, labels)
+            cols = [factors.index(f) for f in f_c]
+            decide = _deciders(codes[:, cols], tested, holds, f_c, labels)
         rows.append({"claim": claim, "points_tested": n_t, "points_holding": n_h, "factors_that_decide": decide})
     return pd.DataFrame(rows, columns=["claim", "points_tested", "points_holding", "factors_that_decide"])
 

@@ -71,3 +71,35 @@ def test_an_expected_claim_without_verdicts_is_reported_untested():
     r = claim_robustness(_factorial(), ["A", "B", "C"], LABELS, expected=["X", "D1"]).set_index("claim")
     assert r.loc["D1"].points_tested == 0 and "no experiment" in r.loc["D1"].factors_that_decide
     assert r.loc["X"].points_holding == 4
+
+
+def _two_blocks() -> pd.DataFrame:
+    """The study's layout: a baseline, then each block varying its own factors with the other's at
+    the default. DC factor A decides C5 (it holds only at A's alternative); the CVT block's points
+    leave the DC experiments at the default, so C5 never holds there, and a block-blind reading
+    would call the CVT factor K "shared by every holding point"."""
+    rows = [{"point": "default", "phase": "baseline", "block": float("nan"), "code_A": -1, "code_B": -1, "code_K": -1,
+             "verdict_C5": NOT_REPRODUCED, "verdict_D1": NOT_REPRODUCED}]
+    for i, (a, b) in enumerate(itertools.product((-1, 1), repeat=2)):
+        rows.append({"point": f"s{i}", "phase": "screening", "block": "dc_motor", "code_A": a, "code_B": b,
+                     "code_K": -1, "verdict_C5": REPRODUCED if a > 0 else NOT_REPRODUCED,
+                     "verdict_D1": NOT_REPRODUCED})
+    rows.append({"point": "c1", "phase": "screening", "block": "cvt", "code_A": -1, "code_B": -1, "code_K": 1,
+                 "verdict_C5": NOT_REPRODUCED, "verdict_D1": REPRODUCED})
+    return pd.DataFrame(rows)
+
+
+def test_a_claim_is_judged_by_its_own_blocks_points_and_factors():
+    labels = {"A": ("a0", "a1"), "B": ("b0", "b1"), "K": ("k0", "k1")}
+    d = _two_blocks()
+    blocks = {"dc_motor": ["A", "B"], "cvt": ["K"]}
+    r = claim_robustness(d, ["A", "B", "K"], labels, blocks=blocks).set_index("claim")
+    # C5: the baseline and the 4 DC points; the CVT point is a repeat of the baseline for it
+    assert (r.loc["C5"].points_tested, r.loc["C5"].points_holding) == (5, 2)
+    assert r.loc["C5"].factors_that_decide == "A=a1 (3 pairs)" and "K" not in r.loc["C5"].factors_that_decide
+    # D1: the baseline and the CVT point, decided by K (one pair: default vs c1)
+    assert (r.loc["D1"].points_tested, r.loc["D1"].points_holding) == (2, 1)
+    assert r.loc["D1"].factors_that_decide == "K=k1 (1 pair)"
+    # without the blocks every point and factor counts (the old, confounded reading)
+    blind = claim_robustness(d, ["A", "B", "K"], labels).set_index("claim")
+    assert blind.loc["C5"].points_tested == 6
