@@ -130,15 +130,15 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
     say(f"fit: {rep.executed} run(s) executed, {rep.skipped} cached ({rep.wall_seconds:.1f} s)")
     from motorde.analysis.report import build_report
 
-    build_report(study.fit_out, study.fit_report)
-    report_md = study.fit_report / "REPORT.md"
-    written["report"] = report_md
-    if ana.has_dc_runs(Path(default_results)):
+    # the fitted reading's own report, with the study's sections (claim robustness, fitted vs default)
+    has_default = ana.has_dc_runs(Path(default_results))
+    build_report(study.fit_out, study.fit_report,
+                 study_from=(Path(default_results), study.out, study.fit_out) if has_default else None)
+    written["report"] = study.fit_report / "REPORT.md"
+    if has_default:
         cmp_ = ana.comparison_table(study.fit_out, default_results)
         cmp_.to_csv(study.fit_report / "fit_vs_default.csv", index=False)
         written["comparison"] = study.fit_report / "fit_vs_default.csv"
-        extra = ana.report_sections(Path(default_results), study.fit_report, study.out, study.fit_out)
-        report_md.write_text(report_md.read_text(encoding="utf-8") + "\n".join(extra) + "\n", encoding="utf-8")
     return written
 
 

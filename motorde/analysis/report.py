@@ -169,7 +169,14 @@ def quality_headline(dq: Table) -> str:
 # --- orchestration ------------------------------------------------------------------------------
 
 def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
-                 figures: bool = True, force: bool = False) -> ReportResult:
+                 figures: bool = True, force: bool = False,
+                 study_from: tuple[Path, Path, Path] | None = None) -> ReportResult:
+    """The report of ``results_dir`` in ``out`` (default ``<results_dir>/report``).
+
+    ``study_from`` = (default results, reading-study folder, fitted-reading results): where the
+    reading study's sections come from when they are not under ``results_dir`` (the fitted
+    reading's own report); by default ``<results_dir>/readings`` and ``<results_dir>/paper_fit``.
+    """
     results_dir = Path(results_dir)
     out_dir = Path(out) if out is not None else results_dir / "report"
     if out_dir.exists() and not out_dir.is_dir():
@@ -185,7 +192,7 @@ def build_report(results_dir: Path, out: Path | None = None, n_boot: int = 2000,
     scratch = out_dir.parent / f".{out_dir.name}.building-{os.getpid()}"
     shutil.rmtree(scratch, ignore_errors=True)
     try:
-        res = _build(results_dir, scratch, everything, warnings, n_boot, figures, cache)
+        res = _build(results_dir, scratch, everything, warnings, n_boot, figures, cache, study_from)
         _move_in(scratch, out_dir, check_loss=out is None and not force)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
@@ -227,7 +234,7 @@ def _move_in(scratch: Path, out_dir: Path, check_loss: bool) -> None:
 
 
 def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], warnings: list[str], n_boot: int,
-           figures: bool, cache: ArrayCache) -> ReportResult:
+           figures: bool, cache: ArrayCache, study_from: tuple[Path, Path, Path] | None = None) -> ReportResult:
     from motorde.analysis import claims as claims_mod
     from motorde.analysis.html_report import write_html
 
@@ -265,7 +272,8 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
     bench = benchmark_tables(others)
     fid = [fidelity_table(summaries, dc_claims)] if paper else []
     from motorde.analysis.readings import report_sections  # the reading study's outputs, when present
-    study = report_sections(results_dir, out_dir)
+    study = report_sections(results_dir, out_dir) if study_from is None else \
+        report_sections(study_from[0], out_dir, study_from[1], study_from[2])
     tables = [dq, *perf, *wil, *([pcheck] if pcheck else []), *fid, *user_tables, *sweeps, *bench, claims_table,
               *(t for sec in study for t in sec.tables)]
     for t in tables:

@@ -43,4 +43,7 @@ def test_d1_is_scored_at_every_point(design):
     folder, d = design
     assert d["verdict_D1"].notna().all() and d["stat_D1"].between(0, 10).all()
     rob = pd.read_csv(folder / "readings" / "claim_robustness.csv").set_index("claim")
-    assert rob.loc["D1", "points_tested"] == len(d)
+    # D1 is judged on the baseline and the CVT block's points: the DC points leave the CVT runs at
+    # their default reading, so they are repeats of the baseline for it
+    own = (d["block"] == "cvt") | (d["phase"] == "baseline")
+    assert rob.loc["D1", "points_tested"] == int(own.sum()) < len(d)
