@@ -29,13 +29,16 @@ $(WARM): $(STAMP) $(KERNEL_SOURCES)
 
 venv: $(STAMP) $(WARM)
 
-## make test: the whole test suite (well under 10 minutes on 2 cores)
+# pytest-xdist workers for make test / test-fast: auto = one per core; TEST_WORKERS=0 runs serially
+TEST_WORKERS ?= auto
+
+## make test: the whole test suite on every core (about 3 minutes on 2 idle cores)
 test: $(STAMP) $(WARM)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS)
 
 ## make test-fast: skip the slow cross-checks
 test-fast: $(STAMP) $(WARM)
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -n $(TEST_WORKERS) -m "not slow"
 
 ## make reproduce: every config at full scale, then the statistics report
 reproduce: $(STAMP) $(WARM)

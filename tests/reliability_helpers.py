@@ -139,7 +139,8 @@ def tiny_study(folder: Path, factors: list[str] | None = None, seeds: int = 2, f
                variants: tuple[str, ...] = ("current-to-rand/1", "rand/2/dir"), followup_seeds: int | None = None,
                cvt_factors: list[str] | None = None, **extra) -> Path:
     """A reading study over tiny copies of configs/exp1-4 (2 variants, t_final 0.15 s, G_max 3,
-    numpy engine) with the named factors of configs/readings/study.yaml; outputs under ``folder``.
+    the default numba engine, as a real study runs) with the named factors of
+    configs/readings/study.yaml; outputs under ``folder``.
     ``cvt_factors``: also the CVT goal-attainment runs (Table II and the single-objective optima)
     and these factors."""
     root = Path(__file__).resolve().parents[1]
@@ -164,7 +165,9 @@ def tiny_study(folder: Path, factors: list[str] | None = None, seeds: int = 2, f
         return {e: (1 if e == "cvt" else n) for e in exps}
 
     study.update({"experiments": exps,
-                  "set": {"plant.t_final": 0.15, "optimiser.G_max": 3, "optimiser.engine": "numpy"},
+                  # the numba engine: what these studies check (design rows, overrides, resume,
+                  # scores) does not depend on the engine, and it runs them in a quarter less time
+                  "set": {"plant.t_final": 0.15, "optimiser.G_max": 3},
                   "seeds": per_exp(seeds), "out": str(folder / "readings"),
                   "fit": {"reading": "paper_fit.yaml", "out": str(folder / "paper_fit"), "seeds": seeds + 1},
                   "factors": [f for f in study["factors"] if f["name"] in names],

@@ -493,15 +493,23 @@ def hashed_settings(cfg: dict) -> dict:
     late = getattr(fam, "LATE_OPTIONS", ())
     if not late:
         return cfg
-    out = copy.deepcopy(cfg)
+    # Only the mappings on the way to a removed leaf are copied; everything else is shared with
+    # ``cfg`` (read-only: the result is only hashed). A deep copy of the whole config here was
+    # most of the cost of planning a large batch, since every run key calls this.
+    out = dict(cfg)
     leaves = _leaves(fam.SCHEMA)
     for key in late:
         *sections, leaf = key.split(".")
         node = out
         for part in sections:
             node = node.get(part) if isinstance(node, dict) else None
-        if isinstance(node, dict) and leaf in node and node[leaf] == leaves[key].default:
-            del node[leaf]
+        if not (isinstance(node, dict) and leaf in node and node[leaf] == leaves[key].default):
+            continue
+        node = out
+        for part in sections:
+            node[part] = dict(node[part])
+            node = node[part]
+        del node[leaf]
     return out
 
 

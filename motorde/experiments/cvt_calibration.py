@@ -12,12 +12,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.optimize import least_squares
 
 from motorde.core.schema import Field
-from motorde.plants.cvt import CVTParams, simulate
-from motorde.problems.cvt import constraints
+
+if TYPE_CHECKING:
+    from motorde.plants.cvt import CVTParams
 
 PARAMS = ("rho", "r_c", "r_s", "mu", "log10_J_eq")
 
@@ -65,6 +67,13 @@ def params_of(q: np.ndarray, base: CVTParams, phi2_half: bool) -> CVTParams:
 
 def calibrate(pub: dict, settings: dict, base: CVTParams | None = None) -> CalibrationResult:
     """Fit on half of Table IV, validate on the other half and Table I (see module doc)."""
+    # Deferred: `motorde validate` imports this module for is_calibration_config on every config,
+    # and scipy.optimize with the CVT kernels would add ~0.7 s to each such start.
+    from scipy.optimize import least_squares
+
+    from motorde.plants.cvt import CVTParams, simulate
+    from motorde.problems.cvt import constraints
+
     base = base or CVTParams()
     base = base.with_(dt=settings["dt"])
     X, Y, tab, row = table_designs(pub)

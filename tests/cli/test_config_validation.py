@@ -10,6 +10,9 @@ from typer.testing import CliRunner
 from motorde_cli.main import app
 from reliability_helpers import run_cli, small_raw, write_config
 
+# every case writes its own config
+pytestmark = pytest.mark.spread
+
 runner = CliRunner()
 
 

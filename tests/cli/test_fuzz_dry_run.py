@@ -16,6 +16,9 @@ from typer.testing import CliRunner
 from motorde_cli.main import app
 from test_fuzz_validate import _dump, mutated_configs, mutated_yaml
 
+# no counts kept across tests (unlike test_fuzz_validate.py)
+pytestmark = pytest.mark.spread
+
 runner = CliRunner()
 REGRESSIONS = sorted((Path(__file__).parent / "fuzz_regressions").glob("*.yaml"))
 BUDGET = settings(max_examples=100, deadline=None, suppress_health_check=list(HealthCheck), database=None)

@@ -21,7 +21,10 @@ def stats_run(tmp_path_factory):
     if not (RESULTS / "exp1" / "runs.csv").exists():
         pytest.skip("no committed results")
     out = tmp_path_factory.mktemp("rep")
-    result = CliRunner().invoke(app, ["stats", str(RESULTS), "--out", str(out), "--no-figures", "--n-boot", "100"])
+    # stats wraps its summary to the terminal width: pinned to what a serial pytest run gets
+    # (shutil's fallback of 100 columns), since xdist workers export COLUMNS=80
+    result = CliRunner().invoke(app, ["stats", str(RESULTS), "--out", str(out), "--no-figures", "--n-boot", "100"],
+                                env={"COLUMNS": "100"})
     assert result.exit_code == 0, result.output
     return result.output, out
 

@@ -8,6 +8,10 @@ import pytest
 from motorde.experiments.runner import run_experiment
 from reliability_helpers import read_runs, result_columns, small_raw
 
+# starts two worker processes of its own: in one xdist group with the other modules that do, so
+# that two of them never run at once on a 2-core machine (tests/conftest.py)
+pytestmark = pytest.mark.xdist_group("spawns_workers")
+
 RAW = small_raw("det", seeds=3, G_max=8, plant={"noise_std": [0.0, 0.01, 0.001]})
 
 

@@ -10,10 +10,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 from motorde.experiments.overrides import load_with_base
 from motorde.experiments.runner import run_experiment
 from reliability_helpers import read_runs, result_columns
+
+# starts two worker processes of its own: in one xdist group with the other modules that do, so
+# that two of them never run at once on a 2-core machine (tests/conftest.py)
+pytestmark = pytest.mark.xdist_group("spawns_workers")
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -28,6 +28,9 @@ from motorde.optimisers.selection import SURVIVAL, TIE_RULES, child_survives
 from motorde.plants.dc_motor import euler_step, nominal_parameters, true_parameters
 from motorde.problems.dc_window import QUADRATURES, ControlContext, DCWindowProblem, WindowData
 
+# every test builds its own data from a fixed seed
+pytestmark = pytest.mark.spread
+
 LOWER = np.array([0.0, 0.0, 0.0, 0.0, 0.0, -150.0])
 UPPER = np.array([2.0, 1200.0, 5.0, 100.0, 10.0, 150.0])
 U_MIN, U_MAX = 0.0, 36.0

@@ -17,6 +17,9 @@ from motorde.experiments import readings
 from motorde.experiments.config import load_yaml
 from motorde.experiments.families import get_family
 
+# every case runs its own small configs
+pytestmark = pytest.mark.spread
+
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = readings.load_study(ROOT / "configs" / "readings" / "study.yaml")
 SMALL = {"plant.t_final": 0.15, "optimiser.G_max": 3, "optimiser.engine": "numpy"}

@@ -33,6 +33,9 @@ from motorde.optimisers.nsga2 import NSGA2Settings, nsga2_optimise  # noqa: E402
 from motorde.optimisers.pareto import nondominated_mask  # noqa: E402
 from motorde.problems.benchmarks import make_problem, pareto_front, reference_point  # noqa: E402
 
+# each case computes its own fronts: the long 25,000-evaluation cases can run on both workers
+pytestmark = pytest.mark.spread
+
 NP = 100
 SEEDS = range(10)
 TOLERANCE = 0.03

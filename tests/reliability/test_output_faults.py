@@ -15,6 +15,9 @@ from motorde_cli.main import app
 from reliability_helpers import (mount, one_error_line, read_runs, result_columns, run_cli,
                                  run_cli_without_root_powers, small_raw, umount, write_config)
 
+# every test makes its own folders and mounts under its tmp_path
+pytestmark = pytest.mark.spread
+
 runner = CliRunner()
 FULL_DISK_RAW = small_raw("full", seeds=6, t_final=0.5, G_max=3, oracle=False)  # ~22 KB per run
 

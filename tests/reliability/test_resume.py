@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import time
@@ -19,6 +20,10 @@ import pandas as pd
 import pytest
 
 from reliability_helpers import MOTORDE, read_runs, result_columns, run_cli, small_raw, write_config
+
+# starts two worker processes of its own: in one xdist group with the other modules that do, so
+# that two of them never run at once on a 2-core machine (tests/conftest.py)
+pytestmark = pytest.mark.xdist_group("spawns_workers")
 
 N_SEEDS = 8
 CYCLES = []  # (signal, jobs, finished before kill, skipped on resume) for the report
@@ -33,15 +38,21 @@ def config(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def reference(config, tmp_path_factory):
-    """The uninterrupted batch (in-process: same code path as the CLI, minus start-up time)."""
+def reference_batch(config, tmp_path_factory):
+    """The uninterrupted batch (in-process: same code path as the CLI, minus start-up time): its
+    results folder and its result columns."""
     from motorde.experiments.runner import run_experiment
 
     out = tmp_path_factory.mktemp("reference")
     run_experiment(config, out=str(out))
     df = read_runs(out / "resume" / "runs.csv")
     assert len(df) == N_SEEDS
-    return result_columns(df)
+    return out, result_columns(df)
+
+
+@pytest.fixture(scope="module")
+def reference(reference_batch):
+    return reference_batch[1]
 
 
 def _jsons(exp):
@@ -147,10 +158,11 @@ def test_repeated_kills_then_resume(config, reference, tmp_path):
     _resume(config, tmp_path, target - 1, reference)
 
 
-def test_force_recomputes_every_run(config, reference, tmp_path):
-    from motorde.experiments.runner import run_experiment
-
-    run_experiment(config, out=str(tmp_path))
+def test_force_recomputes_every_run(config, reference_batch, tmp_path):
+    # a finished batch to force: a copy of the reference batch's folder rather than computing
+    # the same 8 runs again
+    folder, reference = reference_batch
+    shutil.copytree(folder, tmp_path, dirs_exist_ok=True)
     before = {p.name: p.stat().st_mtime_ns for p in _jsons(tmp_path / "resume")}
     time.sleep(0.01)
     proc = run_cli("run", config, "--out", tmp_path, "--quiet", "--force")
