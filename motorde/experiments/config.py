@@ -484,6 +484,18 @@ def stable_hash(obj: Any) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
+_LATE_DEFAULTS: dict[tuple[int, tuple[str, ...]], dict[str, Any]] = {}
+
+
+def _late_defaults(schema: dict, late: tuple[str, ...]) -> dict[str, Any]:
+    """The schema defaults of the dotted keys ``late``, computed once per family schema."""
+    key = (id(schema), late)
+    if key not in _LATE_DEFAULTS:
+        leaves = _leaves(schema)
+        _LATE_DEFAULTS[key] = {k: leaves[k].default for k in late}
+    return _LATE_DEFAULTS[key]
+
+
 def hashed_settings(cfg: dict) -> dict:
     """``cfg`` as run keys and config hashes see it: a family's ``LATE_OPTIONS`` (options added
     after results were committed, dotted keys) are left out while they sit at their schema
@@ -497,13 +509,13 @@ def hashed_settings(cfg: dict) -> dict:
     # ``cfg`` (read-only: the result is only hashed). A deep copy of the whole config here was
     # most of the cost of planning a large batch, since every run key calls this.
     out = dict(cfg)
-    leaves = _leaves(fam.SCHEMA)
+    defaults = _late_defaults(fam.SCHEMA, tuple(late))
     for key in late:
         *sections, leaf = key.split(".")
         node = out
         for part in sections:
             node = node.get(part) if isinstance(node, dict) else None
-        if not (isinstance(node, dict) and leaf in node and node[leaf] == leaves[key].default):
+        if not (isinstance(node, dict) and leaf in node and node[leaf] == defaults[key]):
             continue
         node = out
         for part in sections:
