@@ -68,6 +68,8 @@ LONGEST_FIRST = (
 def pytest_configure(config):
     config.addinivalue_line("markers", "spread: the module's tests share no module-scoped fixture or state, "
                                        "so xdist may run them on different workers (tests/conftest.py)")
+    # pytest-xdist registers it too; here as well so that `-p no:xdist` does not warn about it
+    config.addinivalue_line("markers", "xdist_group(name): run in one xdist worker with the group's other tests")
 
 
 def _module_path(item) -> str:
