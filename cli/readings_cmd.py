@@ -138,7 +138,11 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
         cmp_.to_csv(study.fit_report / "fit_vs_default.csv", index=False)
         written["comparison"] = study.fit_report / "fit_vs_default.csv"
         extra = ana.report_sections(Path(default_results), study.fit_report, study.out, study.fit_out)
-        report_md.write_text(report_md.read_text(encoding="utf-8") + "\n".join(extra) + "\n", encoding="utf-8")
+        if extra:  # Sections since 4ffa973; appended to REPORT.md as before (not yet to index.html)
+            from motorde.analysis.report_doc import sections_markdown
+
+            md = report_md.read_text(encoding="utf-8") + "\n" + sections_markdown(extra, study.fit_report) + "\n"
+            report_md.write_text(md, encoding="utf-8")
     return written
 
 

@@ -63,6 +63,12 @@ def _md_section(sec: Section, depth: int, root: Path) -> list[str]:
     return md
 
 
+def sections_markdown(sections: list[Section], root: Path) -> str:
+    """Top-level sections as the Markdown that REPORT.md gives them (figure paths relative to
+    ``root``), for appending to a report written before."""
+    return "\n".join(line for sec in sections for line in _md_section(sec, 2, root))
+
+
 def to_markdown_document(doc: Document) -> str:
     md = [f"# {doc.title}", ""]
     for sec in doc.sections:
