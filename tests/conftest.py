@@ -39,7 +39,8 @@ REQUIRED_IN_CI = ("pymoo", "dask.distributed")
 # rounded; only the order matters, and a module missing here keeps its place after these.
 LONGEST_FIRST = (
     "tests/optimisers/test_pymoo_crosscheck.py",        # 73 s (spread)
-    "tests/reliability/test_resume.py",                 # 49 s
+    "tests/reliability/test_resume.py",                 # 49 s (its group: spawns_workers)
+    "tests/experiments/test_exp4_whole_run.py",         # 31 s CPU (spread; measured later, -n 2)
     "tests/cli/test_fuzz_validate.py",                  # 30 s
     "tests/experiments/test_readings_study.py",         # 30 s
     "tests/experiments/test_kernels_match_reference.py",  # 21 s (spread)

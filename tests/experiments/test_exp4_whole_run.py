@@ -13,6 +13,9 @@ import yaml
 from motorde.experiments import dc_motor as dm
 from motorde.experiments.config import resolve_config
 
+# every case runs its own configs: the long ones may run on both xdist workers (tests/conftest.py)
+pytestmark = pytest.mark.spread
+
 OPTION_SETS = {
     "exp4": {},
     "count": {"optimiser.violation_measure": "count"},

@@ -20,6 +20,7 @@ import pytest
 pymoo = pytest.importorskip("pymoo")
 
 from pymoo.algorithms.moo.nsga2 import NSGA2  # noqa: E402
+from pymoo.core.callback import Callback  # noqa: E402
 from pymoo.indicators.hv import HV  # noqa: E402
 from pymoo.indicators.igd import IGD  # noqa: E402
 from pymoo.operators.crossover.sbx import SBX  # noqa: E402
@@ -33,12 +34,14 @@ from motorde.optimisers.nsga2 import NSGA2Settings, nsga2_optimise  # noqa: E402
 from motorde.optimisers.pareto import nondominated_mask  # noqa: E402
 from motorde.problems.benchmarks import make_problem, pareto_front, reference_point  # noqa: E402
 
-# each case computes its own fronts: the long 25,000-evaluation cases can run on both workers
+# The indicator tests compute their own point sets, so xdist may run them anywhere; the NSGA-II
+# cases of one problem share an xdist group (one worker), so that they share pymoo's runs (below).
 pytestmark = pytest.mark.spread
 
 NP = 100
 SEEDS = range(10)
 TOLERANCE = 0.03
+BUDGETS = (5000, 25000)  # the evaluation counts the NSGA-II cases compare at
 
 
 def ours_front(name: str, evaluations: int, seed: int) -> np.ndarray:
@@ -51,12 +54,58 @@ def ours_front(name: str, evaluations: int, seed: int) -> np.ndarray:
     return pop.J[nondominated_mask(pop.J)]
 
 
-def pymoo_front(name: str, evaluations: int, seed: int) -> np.ndarray:
+class _Snapshots(Callback):
+    """pymoo's non-dominated set (K, 2) after each generation that ends at one of ``levels``
+    evaluations."""
+
+    def __init__(self, levels):
+        super().__init__()
+        self.levels, self.fronts = set(levels), {}
+
+    def notify(self, algorithm):
+        if algorithm.evaluator.n_eval in self.levels:
+            self.fronts[algorithm.evaluator.n_eval] = np.atleast_2d(algorithm.opt.get("F")).copy()
+
+
+def pymoo_run(name: str, evaluations: int, seed: int, levels=()) -> dict[int, np.ndarray]:
+    """pymoo's NSGA-II run to ``evaluations``: its final front (``res.F``) and its fronts after
+    ``levels`` (fewer) evaluations, by evaluation count."""
     algorithm = NSGA2(pop_size=NP, crossover=SBX(eta=20, prob=0.9, prob_var=0.5),
                       mutation=PM(eta=20, prob=1.0), eliminate_duplicates=False)
     algorithm.tournament_type = "comp_by_rank_and_crowding"  # Deb et al. 2002's crowded comparison
-    res = minimize(get_problem(name, n_var=30), algorithm, ("n_eval", evaluations), seed=seed, verbose=False)
-    return np.atleast_2d(res.F)
+    snap = _Snapshots(levels)
+    res = minimize(get_problem(name, n_var=30), algorithm, ("n_eval", evaluations), seed=seed, verbose=False,
+                   callback=snap)
+    return {**snap.fronts, evaluations: np.atleast_2d(res.F)}
+
+
+# pymoo's NSGA-II costs ~5x ours (per-individual Python objects): 1.2 s CPU per 25,000-evaluation
+# run. Its front after 5,000 evaluations of a longer run is the front of a run stopped at 5,000
+# (same seed, same draws; test_a_snapshot_is_the_run_stopped_there), so each (problem, seed) is
+# run once per worker, to the largest budget that a selected case asks of it.
+_PYMOO: dict[tuple[str, int], dict[int, np.ndarray]] = {}
+
+
+@pytest.fixture(scope="module")
+def budget(request) -> dict[tuple[str, int], int]:
+    """(problem, seed) -> the most evaluations that a selected case of this module compares at
+    (the ``pymoo_case`` marks; `make test-fast` deselects the slow ones)."""
+    out: dict[tuple[str, int], int] = {}
+    for item in request.session.items:
+        marker = item.get_closest_marker("pymoo_case") if getattr(item, "module", None) is request.module else None
+        if marker is not None:
+            name, evaluations, seeds = marker.args
+            for s in seeds:
+                out[(name, s)] = max(out.get((name, s), 0), evaluations)
+    return out
+
+
+def pymoo_front(name: str, evaluations: int, seed: int, budget: dict) -> np.ndarray:
+    fronts = _PYMOO.setdefault((name, seed), {})
+    if evaluations not in fronts:
+        to = max(evaluations, budget.get((name, seed), 0))
+        fronts.update(pymoo_run(name, to, seed, [b for b in BUDGETS if b < to]))
+    return fronts[evaluations]
 
 
 def median_hv(make, name: str, evaluations: int, seeds=SEEDS) -> float:
@@ -64,26 +113,46 @@ def median_hv(make, name: str, evaluations: int, seeds=SEEDS) -> float:
     return float(np.median([hypervolume_2d(make(name, evaluations, s), ref) for s in seeds]))
 
 
-def _check(name: str, evaluations: int, seeds=SEEDS) -> None:
+def _check(budget: dict, name: str, evaluations: int, seeds=SEEDS) -> None:
     ours = median_hv(ours_front, name, evaluations, seeds)
-    theirs = median_hv(pymoo_front, name, evaluations, seeds)
+    theirs = median_hv(lambda n, e, s: pymoo_front(n, e, s, budget), name, evaluations, seeds)
     assert abs(ours - theirs) <= TOLERANCE * theirs, (name, evaluations, ours, theirs)
 
 
-@pytest.mark.parametrize("name", ["zdt1", "zdt3"])
-def test_nsga2_matches_pymoo_at_5000_evaluations(name):
-    _check(name, 5000)
+def _group(name: str):
+    return pytest.mark.xdist_group(f"pymoo_{name}")
+
+
+def _case(name: str, evaluations: int, seeds=SEEDS) -> list:
+    """One NSGA-II case's marks: its problem's xdist group and what it asks of pymoo."""
+    return [_group(name), pytest.mark.pymoo_case(name, evaluations, seeds)]
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_case(n, 5000)) for n in ("zdt1", "zdt3")])
+def test_nsga2_matches_pymoo_at_5000_evaluations(name, budget):
+    _check(budget, name, 5000)
 
 
 @pytest.mark.slow
-def test_nsga2_matches_pymoo_on_zdt2_at_5000_evaluations_30_seeds():
-    _check("zdt2", 5000, range(30))
+@_group("zdt2")
+@pytest.mark.pymoo_case("zdt2", 5000, range(30))
+def test_nsga2_matches_pymoo_on_zdt2_at_5000_evaluations_30_seeds(budget):
+    _check(budget, "zdt2", 5000, range(30))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["zdt1", "zdt2", "zdt3"])
-def test_nsga2_matches_pymoo_at_25000_evaluations(name):
-    _check(name, 25000)
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_case(n, 25000)) for n in ("zdt1", "zdt2", "zdt3")])
+def test_nsga2_matches_pymoo_at_25000_evaluations(name, budget):
+    _check(budget, name, 25000)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_group(n)) for n in ("zdt1", "zdt2", "zdt3")])
+def test_a_snapshot_is_the_run_stopped_there(name, budget):
+    """The sharing above is sound: seed 0's front at 5,000 evaluations as the cases get it (a
+    snapshot of a longer run whenever a selected case runs seed 0 further) equals a pymoo run
+    stopped at 5,000."""
+    assert np.array_equal(pymoo_front(name, 5000, 0, budget), pymoo_run(name, 5000, 0)[5000])
 
 
 def _point_sets():
