@@ -465,9 +465,11 @@ def report_sections(results_dir: Path, out_dir: Path, readings_dir: Path | None 
         design = readings_dir / "design.csv"
         n = len(pd.read_csv(design)) if design.is_file() else 0
         sec = Section("Reading robustness",
+                      # the path from the results folder's parent, as the summary names `results/`: the
+                      # same text wherever the report is written (--out), so a fresh clone gives it too
                       [f"{n} design points of the reading study (docs/readings.md; every point in "
-                       f"`{Path(os.path.relpath(design, out_dir)).as_posix()}`): where each claim holds and which "
-                       "factor decides it."],
+                       f"`{Path(os.path.relpath(design.resolve(), results_dir.resolve().parent)).as_posix()}`): "
+                       "where each claim holds and which factor decides it."],
                       [Table("reading_robustness", "Claims across the readings of the study", pd.read_csv(rob))])
         fig = readings_dir / "main_effects.png"
         if fig.is_file():

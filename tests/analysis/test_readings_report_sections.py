@@ -41,3 +41,11 @@ def test_main_effects_figure_is_copied_into_the_report(tmp_path):
     assert fig.read_bytes() == b"fig.png" and fig.with_suffix(".pdf").read_bytes() == b"fig.pdf"
     md = to_markdown_document(Document("r", secs, out))
     assert "](figures/readings_main_effects.png)" in md
+
+
+def test_the_text_does_not_depend_on_where_the_report_is_written(tmp_path):
+    # `motorde stats results/ --out X` must give the committed report for any X (fresh-clone test)
+    _study(tmp_path)
+    texts = {out: report_sections(tmp_path, out)[0].text for out in (tmp_path / "report", tmp_path / "a" / "b" / "c")}
+    a, b = texts.values()
+    assert a == b and f"`{tmp_path.name}/readings/design.csv`" in a[0]
