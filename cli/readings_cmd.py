@@ -132,11 +132,13 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
 
     # the fitted reading's own report, with the study's sections (claim robustness, fitted vs default)
     has_default = ana.has_dc_runs(Path(default_results))
-    build_report(study.fit_out, study.fit_report,
-                 study_from=(Path(default_results), study.out, study.fit_out) if has_default else None)
+    res = build_report(study.fit_out, study.fit_report,
+                       study_from=(Path(default_results), study.out, study.fit_out) if has_default else None)
     written["report"] = study.fit_report / "REPORT.md"
-    if has_default:
-        cmp_ = ana.comparison_table(study.fit_out, default_results)
+    # the report already scored both readings for its fitted-versus-default section: write that table
+    # (scoring a reading loads and tests all its runs, so it is not done twice)
+    cmp_ = next((t.frame for t in res.tables if t.name == "fit_vs_default"), None)
+    if cmp_ is not None:
         cmp_.to_csv(study.fit_report / "fit_vs_default.csv", index=False)
         written["comparison"] = study.fit_report / "fit_vs_default.csv"
     return written
