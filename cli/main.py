@@ -194,7 +194,7 @@ def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None)
             plan(target, readings=[str(path)])
         return (f"{path}: ok (reading overlay '{name}', composes with {len(targets)} {family} config(s))",
                 {"family": family, "reading": name, "composes_with": [str(t) for t in targets]})
-    points = plan(path, readings=reading, sets=set_)
+    points = plan(raw, readings=reading, sets=set_)  # the mapping already read: the file is parsed once
     n = sum(len(specs) for _, specs in points)
     family = points[0][0].cfg["family"]
     sweep = len(points) > 1 or bool(points[0][0].labels)
