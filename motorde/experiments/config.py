@@ -213,11 +213,17 @@ def read_config_text(path: str | Path) -> str:
 
 def parse_config_text(text: str, where: str) -> Any:
     """Parse YAML text under the loader limits; UserError naming ``where`` on any problem."""
-    loader = _ConfigLoader(text)
+    loader = None
     try:
+        loader = _ConfigLoader(text)  # PyYAML's reader checks the characters here already
         return loader.get_single_data()
     except _LimitError as exc:
         raise UserError(f"config {where}: {exc}") from None
+    except yaml.reader.ReaderError as exc:  # PyYAML's reader refuses control characters up front
+        line = text.count("\n", 0, exc.position) + 1
+        column = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        raise UserError(f"config {where}: not valid YAML (character #x{exc.character:04X} at line {line}, "
+                        f"column {column}; allowed: printable characters, tab and line breaks)") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         at = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
@@ -225,7 +231,8 @@ def parse_config_text(text: str, where: str) -> Any:
     except RecursionError:  # a safety net: the depth limit should catch this first
         raise UserError(f"config {where}: nested too deeply") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def load_yaml(path: str | Path) -> dict:

@@ -71,6 +71,8 @@ CASES = [
     ("key-markup-close-tag", _set(BASE, "plant.[/]", 1), None, ["plant.[/]", "unknown key"]),
     ("key-markup-style-tag", _set(BASE, "plant.[bold]dtt", 1), None, ["plant.[bold]dtt", "unknown key"]),
     ("not-yaml", None, "experiment: x\nalgorithms: [mde, {name: oracle\n", ["not valid YAML", "line"]),
+    # PyYAML's reader refuses a control character while the loader is built (it used to escape as a traceback)
+    ("control-character", None, "experiment: x\nseeds: \x07\n", ["not valid YAML", "#x0007", "line 2, column 8"]),
     ("yaml-not-mapping", None, "- experiment\n- x\n", ["<config>", "mapping"]),
     ("empty-file", None, "", ["<config>", "mapping"]),
 ]

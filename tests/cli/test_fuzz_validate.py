@@ -107,7 +107,7 @@ def mutated_yaml(draw):
         op = draw(st.sampled_from(["insert", "delete", "replace", "dup_line", "drop_line", "swap_lines", "indent"]))
         text = "".join(lines)
         i = draw(st.integers(0, max(len(text) - 1, 0)))
-        junk = draw(st.text(alphabet=":-[]{}'\"\n #&*!%|>,?@`\t\\0123456789.eE+", min_size=1, max_size=6))
+        junk = draw(st.text(alphabet=":-[]{}'\"\n #&*!%|>,?@`\t\\0123456789.eE+\x00\x07\x1b\x85", min_size=1, max_size=6))
         if op == "insert":
             text = text[:i] + junk + text[i:]
         elif op == "delete":
