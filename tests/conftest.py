@@ -99,3 +99,30 @@ def pytest_sessionstart(session):
     if missing:
         raise RuntimeError(f"CI: test dependencies missing: {', '.join(missing)} "
                            "(install the project with its [test] extra)")
+
+
+# --- the CLI's click command, built once ---
+#
+# typer's CliRunner.invoke turns the Typer app into a click command on every call, which
+# re-evaluates every command's annotations (~9 ms, more than a `motorde validate` of a small
+# config takes); the fuzzers alone invoke the app ~1,200 times. A process that runs `motorde`
+# builds it once, so the tests do the same: one command per app object, reused. (If typer moves
+# that private name, nothing is patched and the tests only run slower.)
+def _command_built_once():
+    import typer.testing
+
+    build = getattr(typer.testing, "_get_command", None)
+    if build is None:
+        return
+    built: dict[int, tuple[object, object]] = {}
+
+    def command(app):
+        app_and_command = built.get(id(app))
+        if app_and_command is None or app_and_command[0] is not app:
+            app_and_command = built[id(app)] = (app, build(app))
+        return app_and_command[1]
+
+    typer.testing._get_command = command
+
+
+_command_built_once()
