@@ -788,17 +788,127 @@ def distinct_indices_pcg(st, n_pop, k, R):
         if k > 3:
             R[i, 3] = a3 & 1023
 
+
+# --- the (NP, NP) uniform block, its draws computed in parallel ------------------------------
+# PCG64's state is an LCG, s_{n+1} = M s_n + c (mod 2^128), so d steps at once are one affine map
+# s_{n+d} = M^d s_n + c (M^{d-1} + ... + 1): ``pcg_jump``, O'Neill's advance by squaring. A row of
+# the block is NP consecutive draws, so with every row's first state known (NP jumps of NP steps)
+# the rows are independent LCG streams advanced in lockstep, column by column: a loop over rows
+# that LLVM vectorises, where one serial 128-bit chain (~7 cycles a draw) could not be.
+_M32 = np.uint64(0xFFFFFFFF)
+_PCG_MUL_LO0 = np.uint64(int(_PCG_MUL_LO) & 0xFFFFFFFF)   # the 32-bit limbs of _PCG_MUL_LO: the
+_PCG_MUL_LO1 = np.uint64(int(_PCG_MUL_LO) >> 32)          # high half of lo * _PCG_MUL_LO in lanes
+
+
+@njit(**_JIT)
+def _mul128(ah, al, bh, bl):
+    """(hi, lo) of the 128-bit product (ah:al) (bh:bl) mod 2^128."""
+    return _mulhi64(al, bl) + al * bh + ah * bl, al * bl
+
+
+@njit(**_JIT)
+def pcg_jump(inc_hi, inc_lo, d):
+    """(A_hi, A_lo, C_hi, C_lo): d steps of PCG64 with increment inc_hi:inc_lo are s -> A s + C
+    (mod 2^128), A = M^d, C = inc (M^{d-1} + ... + 1); numpy's ``pcg_advance_lcg_128`` without
+    applying it."""
+    am_h, am_l = np.uint64(0), np.uint64(1)
+    ac_h, ac_l = np.uint64(0), np.uint64(0)
+    m_h, m_l = _PCG_MUL_HI, _PCG_MUL_LO
+    c_h, c_l = inc_hi, inc_lo
+    while d > 0:
+        if d & 1:
+            am_h, am_l = _mul128(am_h, am_l, m_h, m_l)
+            th, tl = _mul128(ac_h, ac_l, m_h, m_l)
+            ac_l = tl + c_l
+            ac_h = th + c_h + (np.uint64(1) if ac_l < tl else np.uint64(0))
+        m1_l = m_l + np.uint64(1)  # c <- (m + 1) c, then m <- m^2: the map applied twice
+        m1_h = m_h + (np.uint64(1) if m1_l == np.uint64(0) else np.uint64(0))
+        c_h, c_l = _mul128(m1_h, m1_l, c_h, c_l)
+        m_h, m_l = _mul128(m_h, m_l, m_h, m_l)
+        d >>= 1
+    return am_h, am_l, ac_h, ac_l
+
+
+@njit(**_JIT)
+def distinct_indices_lanes(st, n_pop, k, R):
+    """``distinct_indices_pcg`` with the rows of the (n_pop, n_pop) block drawn in lockstep.
+
+    Row i's draws are state steps i n_pop + 1 .. (i + 1) n_pop of st, so lane i starts from the
+    state i jumps of n_pop steps on (``pcg_jump``) and takes one plain PCG64 step per column j;
+    the loop over lanes, innermost, is vectorised (4 lanes a ymm register with AVX-512 VL:
+    vpmullq, vpmuludq for the high half, vprorvq for the output rotation, vpminuq / vpmaxuq).
+    The lane count is rounded up to a multiple of 4, so no scalar remainder runs: the extra
+    lanes draw past the block and are thrown away. Keys are unsigned, the 53 bits of ``random()``
+    left in place with the column below them, (next64 & ~0x7FF) | j: one unsigned comparison
+    orders by key, then index, the stable argsort's order (needs n_pop <= 2048); the diagonal is
+    the largest value, never kept. Afterwards st is the state after the block's n_pop^2 draws
+    (the last lane's), as if drawn one by one. R (n_pop, >= k) int64.
+    """
+    big = np.uint64(0xFFFFFFFFFFFFFFFF)
+    n_lanes = (n_pop + 3) & ~3
+    S = np.empty((2, n_lanes), np.uint64)
+    A = np.full((4, n_lanes), big)
+    H, L = S[0], S[1]                          # each lane's state, high and low half
+    A0, A1, A2, A3 = A[0], A[1], A[2], A[3]    # each row's four smallest keys so far, sorted
+    inc_h, inc_l = st[2], st[3]
+    jh, jl, ch, cl = pcg_jump(inc_h, inc_l, n_pop)
+    h, l = st[0], st[1]
+    for i in range(n_lanes):
+        H[i] = h
+        L[i] = l
+        th, tl = _mul128(jh, jl, h, l)
+        l = tl + cl
+        h = th + ch + (np.uint64(1) if l < tl else np.uint64(0))
+    for j in range(n_pop):
+        jj = np.uint64(j)  # uint64 | int64 would be float64 in numba
+        for i in range(n_lanes):
+            lo = L[i]
+            hi = H[i]
+            # lo * M_lo in full from 32-bit limbs (vpmuludq; vectors have no 64x64->128 multiply)
+            a0 = lo & _M32
+            a1 = lo >> np.uint64(32)
+            p00 = a0 * _PCG_MUL_LO0
+            t = a0 * _PCG_MUL_LO1 + (p00 >> np.uint64(32))
+            u = a1 * _PCG_MUL_LO0 + (t & _M32)
+            mhi = a1 * _PCG_MUL_LO1 + (t >> np.uint64(32)) + (u >> np.uint64(32))
+            nlo = (u << np.uint64(32)) | (p00 & _M32)
+            lo2 = nlo + inc_l
+            hi2 = mhi + lo * _PCG_MUL_HI + hi * _PCG_MUL_LO + inc_h + (np.uint64(1) if lo2 < nlo else np.uint64(0))
+            L[i] = lo2
+            H[i] = hi2
+            x = hi2 ^ lo2  # the XSL-RR output of ``pcg_next64``
+            rot = hi2 >> np.uint64(58)
+            out = (x >> rot) | (x << ((np.uint64(64) - rot) & np.uint64(63)))
+            v = (out & np.uint64(0xFFFFFFFFFFFFF800)) | jj
+            if i == j:
+                v = big
+            a0_, a1_, a2_, a3_ = A0[i], A1[i], A2[i], A3[i]
+            A3[i] = max(a2_, min(a3_, v))
+            A2[i] = max(a1_, min(a2_, v))
+            A1[i] = max(a0_, min(a1_, v))
+            A0[i] = min(a0_, v)
+    st[0] = H[n_pop - 1]
+    st[1] = L[n_pop - 1]
+    for i in range(n_pop):
+        R[i, 0] = A0[i] & np.uint64(2047)
+        if k > 1:
+            R[i, 1] = A1[i] & np.uint64(2047)
+        if k > 2:
+            R[i, 2] = A2[i] & np.uint64(2047)
+        if k > 3:
+            R[i, 3] = A3[i] & np.uint64(2047)
+
 def draw_distinct(g, n_pop, k, R):
-    """``distinct_indices`` for either stream: branch-free on the inline PCG64 state (n_pop <=
-    1024), the reference loop otherwise. The same indices from the same stream consumption."""
+    """``distinct_indices`` for either stream: rows in lockstep on the inline PCG64 state (n_pop
+    <= 2048), the reference loop otherwise. The same indices from the same stream consumption."""
 
 
 @overload(draw_distinct)
 def _draw_distinct(g, n_pop, k, R):
     if isinstance(g, types.Array):
         def impl(g, n_pop, k, R):
-            if n_pop <= 1024:
-                distinct_indices_pcg(g, n_pop, k, R)
+            if n_pop <= 2048:
+                distinct_indices_lanes(g, n_pop, k, R)
             else:
                 distinct_indices(g, n_pop, k, R)
         return impl
