@@ -846,10 +846,10 @@ def distinct_indices_lanes(st, n_pop, k, R):
     """
     big = np.uint64(0xFFFFFFFFFFFFFFFF)
     n_lanes = (n_pop + 3) & ~3
-    S = np.empty((2, n_lanes), np.uint64)
-    A = np.full((4, n_lanes), big)
+    S = np.empty((6, n_lanes), np.uint64)      # one allocation: this runs every generation
     H, L = S[0], S[1]                          # each lane's state, high and low half
-    A0, A1, A2, A3 = A[0], A[1], A[2], A[3]    # each row's four smallest keys so far, sorted
+    A0, A1, A2, A3 = S[2], S[3], S[4], S[5]    # each row's four smallest keys so far, sorted
+    S[2:] = big
     inc_h, inc_l = st[2], st[3]
     jh, jl, ch, cl = pcg_jump(inc_h, inc_l, n_pop)
     h, l = st[0], st[1]
