@@ -16,7 +16,8 @@ kernel                        numpy reference
 ``evaluate_window``           ``DCWindowProblem.evaluate`` + ``core.problem.violation``
 ``window_problem``            ``WindowData`` + ``ControlContext`` of ``dc_motor.closed_loop``
 ``evaluate_rows``             ``core.problem.evaluate_population`` on a ``DCWindowProblem``
-``distinct_indices``          ``de_variants.distinct_indices`` (``distinct_indices_pcg``: branch-free)
+``distinct_indices``          ``de_variants.distinct_indices`` (``distinct_indices_pcg``: branch-free;
+                              ``distinct_indices_lanes``: rows drawn in lockstep, ``pcg_jump``)
 ``evaluate_window_into``      ``evaluate_window``, J1/J2 optionally by ``window_objectives_simd``
 ``binomial_mask``             ``de_variants.binomial_mask``
 ``exponential_mask``          ``de_variants.exponential_mask``
@@ -67,10 +68,12 @@ types Generator objects; today's engine, kept as the benchmark baseline) or a co
 state, on which ``draw_double`` / ``draw_index`` / ``draw_distinct`` compute numpy's numbers
 inline (``pcg_state``, ``set_pcg_state``; tests/experiments/test_pcg_stream.py).
 
-Speed without changing a float (issue 15, docs/performance.md): ``distinct_indices_pcg`` selects
-the distinct indices branch-free on packed integer keys, and ``window_objectives_simd`` evaluates
-J1/J2 for LANES candidates in lockstep (structure of arrays, vectorised), both with the
-reference's operations in the reference's order per candidate (tests/experiments/test_dc_simd.py).
+Speed without changing a float (issue 15, docs/performance.md): ``distinct_indices_lanes`` draws
+the uniform block's rows as PCG64 streams in lockstep (each jumped ahead to its first draw) and
+selects the distinct indices branch-free on packed integer keys, and ``window_objectives_simd``
+evaluates J1/J2 for LANES candidates in lockstep (structure of arrays, vectorised), both with the
+reference's operations in the reference's order per candidate (tests/experiments/test_dc_simd.py,
+test_distinct_indices_lanes.py).
 
 All of this module's compiled code lives in this one file on purpose: numba's on-disk cache
 (``cache=True``) only checks the timestamp of the file a function is defined in, so a kernel
