@@ -797,7 +797,7 @@ def distinct_indices_pcg(st, n_pop, k, R):
 # s_{n+d} = M^d s_n + c (M^{d-1} + ... + 1): ``pcg_jump``, O'Neill's advance by squaring. A row of
 # the block is NP consecutive draws, so with every row's first state known (NP jumps of NP steps)
 # the rows are independent LCG streams advanced in lockstep, column by column: a loop over rows
-# that LLVM vectorises, where one serial 128-bit chain (~7 cycles a draw) could not be.
+# that LLVM vectorises, where one serial 128-bit chain (~2.8 ns a draw here) could not be.
 _M32 = np.uint64(0xFFFFFFFF)
 _PCG_MUL_LO0 = np.uint64(int(_PCG_MUL_LO) & 0xFFFFFFFF)   # the 32-bit limbs of _PCG_MUL_LO: the
 _PCG_MUL_LO1 = np.uint64(int(_PCG_MUL_LO) >> 32)          # high half of lo * _PCG_MUL_LO in lanes
@@ -900,6 +900,7 @@ def distinct_indices_lanes(st, n_pop, k, R):
             R[i, 2] = A2[i] & np.uint64(2047)
         if k > 3:
             R[i, 3] = A3[i] & np.uint64(2047)
+
 
 def draw_distinct(g, n_pop, k, R):
     """``distinct_indices`` for either stream: rows in lockstep on the inline PCG64 state (n_pop
