@@ -17,7 +17,7 @@ kernel                        numpy reference
 ``window_problem``            ``WindowData`` + ``ControlContext`` of ``dc_motor.closed_loop``
 ``evaluate_rows``             ``core.problem.evaluate_population`` on a ``DCWindowProblem``
 ``distinct_indices``          ``de_variants.distinct_indices`` (``distinct_indices_pcg``: branch-free)
-``evaluate_window_into``      ``evaluate_window``, J1/J2 optionally by ``window_objectives_simd``
+``evaluate_window_into``      ``evaluate_window``, optionally in lockstep by ``evaluate_window_simd``
 ``binomial_mask``             ``de_variants.binomial_mask``
 ``exponential_mask``          ``de_variants.exponential_mask``
 ``mutate``                    the five mutations of ``de_variants`` (9 variants = mutation x crossover)
@@ -68,9 +68,10 @@ state, on which ``draw_double`` / ``draw_index`` / ``draw_distinct`` compute num
 inline (``pcg_state``, ``set_pcg_state``; tests/experiments/test_pcg_stream.py).
 
 Speed without changing a float (issue 15, docs/performance.md): ``distinct_indices_pcg`` selects
-the distinct indices branch-free on packed integer keys, and ``window_objectives_simd`` evaluates
-J1/J2 for LANES candidates in lockstep (structure of arrays, vectorised), both with the
-reference's operations in the reference's order per candidate (tests/experiments/test_dc_simd.py).
+the distinct indices branch-free on packed integer keys, and ``evaluate_window_simd`` evaluates
+the window's objectives, constraints and violation for LANES candidates in lockstep
+(structure of arrays, vectorised), both with the reference's operations in the reference's order
+per candidate (tests/experiments/test_dc_simd.py).
 
 All of this module's compiled code lives in this one file on purpose: numba's on-disk cache
 (``cache=True``) only checks the timestamp of the file a function is defined in, so a kernel
@@ -417,10 +418,23 @@ def control_u(q1, q2, q3, q4, q5, q6, xs1, xs2, x2p, pt, acc_mode, dt, kp, kd, w
     xs2; x2p: the speed one sample earlier, pt (6,): true p (acceleration "plant")."""
     if acc_mode == ACC_MODEL:
         acc = -q1 * xs1 + q2 * xs2 - q6
-    elif acc_mode == ACC_DIFFERENCE:
-        acc = (xs1 - x2p) / dt
     else:
-        acc = -pt[0] * xs1 + pt[1] * xs2 - pt[5]
+        acc = window_acceleration(acc_mode, xs1, xs2, x2p, pt, dt)
+    return control_with(q1, q2, q3, q4, q5, q6, xs1, xs2, acc, kp, kd, w_ref, sign)
+
+
+@njit(inline="always", **_JIT)
+def window_acceleration(acc_mode, xs1, xs2, x2p, pt, dt):
+    """The acceleration of :func:`control_u` that does not depend on the candidate
+    (ACC_DIFFERENCE, ACC_PLANT): one value per sample for all candidates."""
+    if acc_mode == ACC_DIFFERENCE:
+        return (xs1 - x2p) / dt
+    return -pt[0] * xs1 + pt[1] * xs2 - pt[5]
+
+
+@njit(inline="always", **_JIT)
+def control_with(q1, q2, q3, q4, q5, q6, xs1, xs2, acc, kp, kd, w_ref, sign):
+    """DC eq. 2 given the acceleration estimate acc (the body of :func:`control_u`)."""
     e = w_ref - xs1
     num = kp * e + kd * (-acc) + q1 * q2 * xs2 - q1 * q1 * xs1 + sign * q1 * q6
     return num / (q2 * q5) + q3 * xs1 / q5 + q4 * xs2 / q5
@@ -436,7 +450,20 @@ R_X = 6      # 3 rows x0..x2
 R_S = 9      # 18 rows s_ij, i-major (s00, s01, s02, s10, ...)
 R_J = 27     # J1, J2
 N_ROWS = 29
-SIMD_BUFFER = N_ROWS * LANES
+# The constraints and the violation take CHUNK candidates at a time, as rows of CHUNK after the
+# block (from CB on): their loops run over a count known only at run time, which LLVM
+# vectorises; a loop over a block's 8 lanes it unrolls completely and then leaves scalar.
+CHUNK = 4 * LANES
+CB = N_ROWS * LANES
+C_P = 0      # 6 rows p1..p6
+C_J = 6      # J1, J2
+C_Q = 8      # 6 rows q1..q6: p_bar after the DC eq. 28 filter
+C_LO = 14    # lowest and highest control over the samples (u_lo, u_hi)
+C_HI = 15
+C_G = 16     # 14 rows g1, g2, g3 (6), g4 (6)
+C_V = 30     # the violation
+C_ROWS = 31
+SIMD_BUFFER = CB + C_ROWS * CHUNK
 
 
 @njit(**_JIT)
@@ -520,19 +547,146 @@ def window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt):
             B[27 * LANES + l] = J1; B[28 * LANES + l] = J2
 
 @njit(**_JIT)
-def window_objectives_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, J):
-    """J[:n_rows] (2 columns) of the candidates P[:n_rows] (6), LANES at a time in the block
-    buffer B (SIMD_BUFFER,); the last block is padded with copies of the last row."""
+def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, alpha, kp, kd, w_ref, sign, acc_mode,
+                             dt, lower, upper, u_min, u_max, viol_measure, scale, u_over_window, xw, x2pw, ptw):
+    """G (rows C_G..) and the violation (row C_V) of the nc (<= CHUNK) candidates of the chunk
+    of B whose p_bar and J1/J2 are in rows C_P.. and C_J..; the other arguments are
+    :func:`evaluate_window_into`'s.
+
+    Each candidate gets the candidate loop's operations in its order (control_u's expression, the
+    NaN rules of control_range, the pairwise sum of the 14 magnitude terms), written as selects
+    instead of branches so that the loops over the chunk vectorise: what a branch skips in the
+    candidate loop is computed here and discarded, which changes no float that is kept."""
+    inf = np.inf
+    pp0 = p_prev[0]; pp1 = p_prev[1]; pp2 = p_prev[2]; pp3 = p_prev[3]; pp4 = p_prev[4]; pp5 = p_prev[5]
+    for la in range(nc):
+        a1 = B[CB + (C_P + 0) * CHUNK + la]; a2 = B[CB + (C_P + 1) * CHUNK + la]; a3 = B[CB + (C_P + 2) * CHUNK + la]
+        a4 = B[CB + (C_P + 3) * CHUNK + la]; a5 = B[CB + (C_P + 4) * CHUNK + la]; a6 = B[CB + (C_P + 5) * CHUNK + la]
+        if use_pprev:
+            a1 = eq28_filter(alpha, a1, pp0)
+            a2 = eq28_filter(alpha, a2, pp1)
+            a3 = eq28_filter(alpha, a3, pp2)
+            a4 = eq28_filter(alpha, a4, pp3)
+            a5 = eq28_filter(alpha, a5, pp4)
+            a6 = eq28_filter(alpha, a6, pp5)
+        B[CB + (C_Q + 0) * CHUNK + la] = a1; B[CB + (C_Q + 1) * CHUNK + la] = a2; B[CB + (C_Q + 2) * CHUNK + la] = a3
+        B[CB + (C_Q + 3) * CHUNK + la] = a4; B[CB + (C_Q + 4) * CHUNK + la] = a5; B[CB + (C_Q + 5) * CHUNK + la] = a6
+    xs1 = xc[1]
+    xs2 = xc[2]
+    model = acc_mode == ACC_MODEL
+    acc_c = 0.0
+    if not model:
+        acc_c = window_acceleration(acc_mode, xs1, xs2, x2_prev, p_true_c, dt)
+    for lb in range(nc):
+        b1 = B[CB + (C_Q + 0) * CHUNK + lb]; b2 = B[CB + (C_Q + 1) * CHUNK + lb]; b3 = B[CB + (C_Q + 2) * CHUNK + lb]
+        b4 = B[CB + (C_Q + 3) * CHUNK + lb]; b5 = B[CB + (C_Q + 4) * CHUNK + lb]; b6 = B[CB + (C_Q + 5) * CHUNK + lb]
+        acc_b = -b1 * xs1 + b2 * xs2 - b6 if model else acc_c
+        u_b = control_with(b1, b2, b3, b4, b5, b6, xs1, xs2, acc_b, kp, kd, w_ref, sign)
+        B[CB + C_LO * CHUNK + lb] = u_b
+        B[CB + C_HI * CHUNK + lb] = u_b
+    if u_over_window:
+        for jw in range(xw.shape[0]):
+            ws1 = xw[jw, 1]
+            ws2 = xw[jw, 2]
+            acc_w = 0.0
+            if not model:
+                acc_w = window_acceleration(acc_mode, ws1, ws2, x2pw[jw], ptw[jw], dt)
+            for lc in range(nc):
+                c1 = B[CB + (C_Q + 0) * CHUNK + lc]; c2 = B[CB + (C_Q + 1) * CHUNK + lc]
+                c3 = B[CB + (C_Q + 2) * CHUNK + lc]; c4 = B[CB + (C_Q + 3) * CHUNK + lc]
+                c5 = B[CB + (C_Q + 4) * CHUNK + lc]; c6 = B[CB + (C_Q + 5) * CHUNK + lc]
+                acc_cl = -c1 * ws1 + c2 * ws2 - c6 if model else acc_w
+                u_c = control_with(c1, c2, c3, c4, c5, c6, ws1, ws2, acc_cl, kp, kd, w_ref, sign)
+                lo_c = B[CB + C_LO * CHUNK + lc]
+                hi_c = B[CB + C_HI * CHUNK + lc]
+                # the candidate loop's rule: a non-finite sample control makes both NaN, else
+                # np.minimum / np.maximum, which keep a NaN already there
+                finite_c = abs(u_c) < inf
+                keep_lo = (lo_c != lo_c) | (lo_c < u_c)
+                keep_hi = (hi_c != hi_c) | (hi_c > u_c)
+                B[CB + C_LO * CHUNK + lc] = (lo_c if keep_lo else u_c) if finite_c else np.nan
+                B[CB + C_HI * CHUNK + lc] = (hi_c if keep_hi else u_c) if finite_c else np.nan
+    s0 = scale[0]; s1 = scale[1]; s2 = scale[2]; s3 = scale[3]; s4 = scale[4]; s5 = scale[5]; s6 = scale[6]
+    s7 = scale[7]; s8 = scale[8]; s9 = scale[9]; s10 = scale[10]; s11 = scale[11]; s12 = scale[12]
+    s13 = scale[13]
+    lo0 = lower[0]; lo1 = lower[1]; lo2 = lower[2]; lo3 = lower[3]; lo4 = lower[4]; lo5 = lower[5]
+    up0 = upper[0]; up1 = upper[1]; up2 = upper[2]; up3 = upper[3]; up4 = upper[4]; up5 = upper[5]
+    count = viol_measure == VM_COUNT
+    for l in range(nc):
+        p1 = B[CB + (C_P + 0) * CHUNK + l]; p2 = B[CB + (C_P + 1) * CHUNK + l]; p3 = B[CB + (C_P + 2) * CHUNK + l]
+        p4 = B[CB + (C_P + 3) * CHUNK + l]; p5 = B[CB + (C_P + 4) * CHUNK + l]; p6 = B[CB + (C_P + 5) * CHUNK + l]
+        g0 = B[CB + C_HI * CHUNK + l] - u_max
+        g1 = u_min - B[CB + C_LO * CHUNK + l]
+        g2 = p1 - up0; g3 = p2 - up1; g4 = p3 - up2; g5 = p4 - up3; g6 = p5 - up4; g7 = p6 - up5
+        g8 = lo0 - p1; g9 = lo1 - p2; g10 = lo2 - p3; g11 = lo3 - p4; g12 = lo4 - p5; g13 = lo5 - p6
+        B[CB + (C_G + 0) * CHUNK + l] = g0; B[CB + (C_G + 1) * CHUNK + l] = g1
+        B[CB + (C_G + 2) * CHUNK + l] = g2; B[CB + (C_G + 3) * CHUNK + l] = g3; B[CB + (C_G + 4) * CHUNK + l] = g4
+        B[CB + (C_G + 5) * CHUNK + l] = g5; B[CB + (C_G + 6) * CHUNK + l] = g6; B[CB + (C_G + 7) * CHUNK + l] = g7
+        B[CB + (C_G + 8) * CHUNK + l] = g8; B[CB + (C_G + 9) * CHUNK + l] = g9; B[CB + (C_G + 10) * CHUNK + l] = g10
+        B[CB + (C_G + 11) * CHUNK + l] = g11; B[CB + (C_G + 12) * CHUNK + l] = g12; B[CB + (C_G + 13) * CHUNK + l] = g13
+        # core.problem.violation: a non-finite J or G is maximally infeasible
+        ok = (abs(B[CB + C_J * CHUNK + l]) < inf) & (abs(B[CB + (C_J + 1) * CHUNK + l]) < inf)
+        ok = ok & (abs(g0) < inf) & (abs(g1) < inf) & (abs(g2) < inf) & (abs(g3) < inf) & (abs(g4) < inf)
+        ok = ok & (abs(g5) < inf) & (abs(g6) < inf) & (abs(g7) < inf) & (abs(g8) < inf) & (abs(g9) < inf)
+        ok = ok & (abs(g10) < inf) & (abs(g11) < inf) & (abs(g12) < inf) & (abs(g13) < inf)
+        if count:
+            # small integers: the order of the additions cannot change the sum
+            any3 = (g2 > 0.0) | (g3 > 0.0) | (g4 > 0.0) | (g5 > 0.0) | (g6 > 0.0) | (g7 > 0.0)
+            any4 = (g8 > 0.0) | (g9 > 0.0) | (g10 > 0.0) | (g11 > 0.0) | (g12 > 0.0) | (g13 > 0.0)
+            v = ((1.0 if g0 > 0.0 else 0.0) + (1.0 if g1 > 0.0 else 0.0)) + ((1.0 if any3 else 0.0)
+                                                                         + (1.0 if any4 else 0.0))
+            B[CB + C_V * CHUNK + l] = v if ok else 4.0
+        else:
+            # numpy's pairwise sum of the 14 terms, as in the candidate loop
+            t0 = max(g0, 0.0) / s0; t1 = max(g1, 0.0) / s1; t2 = max(g2, 0.0) / s2; t3 = max(g3, 0.0) / s3
+            t4 = max(g4, 0.0) / s4; t5 = max(g5, 0.0) / s5; t6 = max(g6, 0.0) / s6; t7 = max(g7, 0.0) / s7
+            t8 = max(g8, 0.0) / s8; t9 = max(g9, 0.0) / s9; t10 = max(g10, 0.0) / s10
+            t11 = max(g11, 0.0) / s11; t12 = max(g12, 0.0) / s12; t13 = max(g13, 0.0) / s13
+            v = ((t0 + t1) + (t2 + t3)) + ((t4 + t5) + (t6 + t7))
+            v += t8
+            v += t9
+            v += t10
+            v += t11
+            v += t12
+            v += t13
+            B[CB + C_V * CHUNK + l] = v if ok else inf
+
+
+@njit(**_JIT)
+def evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
+                         use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
+                         viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas):
+    """:func:`evaluate_window_into` (same arguments and outputs) in the buffer B (SIMD_BUFFER,),
+    CHUNK candidates at a time: J1/J2 LANES at a time by :func:`window_objectives_block` (the
+    last block padded with copies of the chunk's last row), then G and the violation of the
+    chunk by :func:`window_constraints_chunk`."""
     n = u_win.shape[0]
-    for r0 in range(0, n_rows, LANES):
-        for l in range(LANES):
-            r = min(r0 + l, n_rows - 1)
-            for j in range(6):
-                B[j * LANES + l] = P[r, j]
-        window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt)
-        for l in range(min(LANES, n_rows - r0)):
-            J[r0 + l, 0] = B[27 * LANES + l]
-            J[r0 + l, 1] = B[28 * LANES + l]
+    for c0 in range(0, n_rows, CHUNK):
+        nc = min(CHUNK, n_rows - c0)
+        for b0 in range(0, nc, LANES):
+            for l in range(LANES):
+                r = c0 + min(b0 + l, nc - 1)
+                for j in range(6):
+                    B[j * LANES + l] = P[r, j]
+            window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt)
+            for l in range(min(LANES, nc - b0)):
+                i = b0 + l
+                for j in range(6):
+                    B[CB + (C_P + j) * CHUNK + i] = B[j * LANES + l]
+                B[CB + C_J * CHUNK + i] = B[R_J * LANES + l]
+                B[CB + (C_J + 1) * CHUNK + i] = B[(R_J + 1) * LANES + l]
+        window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, alpha, kp, kd, w_ref, sign,
+                                 acc_mode, dt, lower, upper, u_min, u_max, viol_measure, scale, u_over_window,
+                                 xw, x2pw, ptw)
+        for i in range(nc):
+            r = c0 + i
+            J[r, 0] = B[CB + C_J * CHUNK + i]
+            J[r, 1] = B[CB + (C_J + 1) * CHUNK + i]
+            for c in range(N_CON):
+                G[r, c] = B[CB + (C_G + c) * CHUNK + i]
+            v = B[CB + C_V * CHUNK + i]
+            viol[r] = v
+            feas[r] = v == 0.0
 
 
 @njit(**_JIT)
@@ -557,16 +711,18 @@ def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
     reference's einsum uses its own SIMD order: J1/J2 agree to ~1e-15 relative, not bit for bit.
     The k = 0 sample is skipped: e_bar(t_m) = 0 and s(t_m) = 0, so its term is exactly zero.
 
-    B: the SIMD buffer. Empty (size 0): J1/J2 candidate by candidate, as above (today's engine,
-    the baseline). Of size SIMD_BUFFER: J1/J2 of all rows first by :func:`window_objectives_simd`,
-    the same operations in the same order per candidate, so the same floats
-    (tests/experiments/test_dc_simd.py); the constraints and the violation are the same code.
+    B: the SIMD buffer. Empty (size 0): candidate by candidate, the loop below (today's engine,
+    the baseline). Of size SIMD_BUFFER: LANES candidates in lockstep, objectives, constraints and
+    violation (:func:`evaluate_window_simd`), the same operations in the same order per
+    candidate, so the same floats (tests/experiments/test_dc_simd.py).
     """
+    if B.shape[0] > 0:
+        evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
+                             use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
+                             viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas)
+        return
     n = u_win.shape[0]
     t = np.empty(N_CON)  # magnitude terms, reused across rows
-    simd = B.shape[0] > 0
-    if simd:
-        window_objectives_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, J)
     for r in range(n_rows):
         p1 = P[r, 0]
         p2 = P[r, 1]
@@ -574,76 +730,73 @@ def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
         p4 = P[r, 3]
         p5 = P[r, 4]
         p6 = P[r, 5]
-        if simd:
-            J1 = J[r, 0]
-        else:
-            # estimated model x_bar and sensitivities s^i_j (DC eqs. 7-12), zero initial conditions
-            x0 = x_start[0]
-            x1 = x_start[1]
-            x2 = x_start[2]
-            s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
-            s30 = s31 = s32 = s40 = s41 = s42 = s50 = s51 = s52 = 0.0
-            J1 = 0.0
-            J2 = 0.0
-            for k in range(n):
-                u = u_win[k]
-                nx0 = x0 + dt * x1
-                nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
-                nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
-                # ds = A s + df/dp; the extra df/dp terms are added after, as the reference does
-                d00 = s01
-                d01 = -p1 * s01 + p2 * s02 - x1        # DC eq. 7
-                d02 = -p3 * s01 - p4 * s02
-                d10 = s11
-                d11 = -p1 * s11 + p2 * s12 + x2        # DC eq. 8
-                d12 = -p3 * s11 - p4 * s12
-                d20 = s21
-                d21 = -p1 * s21 + p2 * s22
-                d22 = -p3 * s21 - p4 * s22 - x1        # DC eq. 9
-                d30 = s31
-                d31 = -p1 * s31 + p2 * s32
-                d32 = -p3 * s31 - p4 * s32 - x2        # DC eq. 10
-                d40 = s41
-                d41 = -p1 * s41 + p2 * s42
-                d42 = -p3 * s41 - p4 * s42 + u         # DC eq. 11
-                d50 = s51
-                d51 = -p1 * s51 + p2 * s52 - 1.0       # DC eq. 12
-                d52 = -p3 * s51 - p4 * s52
-                s00 = s00 + dt * d00
-                s01 = s01 + dt * d01
-                s02 = s02 + dt * d02
-                s10 = s10 + dt * d10
-                s11 = s11 + dt * d11
-                s12 = s12 + dt * d12
-                s20 = s20 + dt * d20
-                s21 = s21 + dt * d21
-                s22 = s22 + dt * d22
-                s30 = s30 + dt * d30
-                s31 = s31 + dt * d31
-                s32 = s32 + dt * d32
-                s40 = s40 + dt * d40
-                s41 = s41 + dt * d41
-                s42 = s42 + dt * d42
-                s50 = s50 + dt * d50
-                s51 = s51 + dt * d51
-                s52 = s52 + dt * d52
-                x0 = nx0
-                x1 = nx1
-                x2 = nx2
-                e0 = x_meas[k, 0] - x0
-                e1 = x_meas[k, 1] - x1
-                e2 = x_meas[k, 2] - x2
-                w = wq[k + 1]
-                J1 += w * (e0 * e0 + e1 * e1 + e2 * e2)
-                g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)   # DC eq. 4
-                g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
-                g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
-                g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
-                g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
-                g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
-                J2 += w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
-            J[r, 0] = J1
-            J[r, 1] = J2
+        # estimated model x_bar and sensitivities s^i_j (DC eqs. 7-12), zero initial conditions
+        x0 = x_start[0]
+        x1 = x_start[1]
+        x2 = x_start[2]
+        s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
+        s30 = s31 = s32 = s40 = s41 = s42 = s50 = s51 = s52 = 0.0
+        J1 = 0.0
+        J2 = 0.0
+        for k in range(n):
+            u = u_win[k]
+            nx0 = x0 + dt * x1
+            nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
+            nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
+            # ds = A s + df/dp; the extra df/dp terms are added after, as the reference does
+            d00 = s01
+            d01 = -p1 * s01 + p2 * s02 - x1        # DC eq. 7
+            d02 = -p3 * s01 - p4 * s02
+            d10 = s11
+            d11 = -p1 * s11 + p2 * s12 + x2        # DC eq. 8
+            d12 = -p3 * s11 - p4 * s12
+            d20 = s21
+            d21 = -p1 * s21 + p2 * s22
+            d22 = -p3 * s21 - p4 * s22 - x1        # DC eq. 9
+            d30 = s31
+            d31 = -p1 * s31 + p2 * s32
+            d32 = -p3 * s31 - p4 * s32 - x2        # DC eq. 10
+            d40 = s41
+            d41 = -p1 * s41 + p2 * s42
+            d42 = -p3 * s41 - p4 * s42 + u         # DC eq. 11
+            d50 = s51
+            d51 = -p1 * s51 + p2 * s52 - 1.0       # DC eq. 12
+            d52 = -p3 * s51 - p4 * s52
+            s00 = s00 + dt * d00
+            s01 = s01 + dt * d01
+            s02 = s02 + dt * d02
+            s10 = s10 + dt * d10
+            s11 = s11 + dt * d11
+            s12 = s12 + dt * d12
+            s20 = s20 + dt * d20
+            s21 = s21 + dt * d21
+            s22 = s22 + dt * d22
+            s30 = s30 + dt * d30
+            s31 = s31 + dt * d31
+            s32 = s32 + dt * d32
+            s40 = s40 + dt * d40
+            s41 = s41 + dt * d41
+            s42 = s42 + dt * d42
+            s50 = s50 + dt * d50
+            s51 = s51 + dt * d51
+            s52 = s52 + dt * d52
+            x0 = nx0
+            x1 = nx1
+            x2 = nx2
+            e0 = x_meas[k, 0] - x0
+            e1 = x_meas[k, 1] - x1
+            e2 = x_meas[k, 2] - x2
+            w = wq[k + 1]
+            J1 += w * (e0 * e0 + e1 * e1 + e2 * e2)
+            g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)   # DC eq. 4
+            g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
+            g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
+            g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
+            g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
+            g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
+            J2 += w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
+        J[r, 0] = J1
+        J[r, 1] = J2
         # g1/g2: the control this candidate would produce (DC eq. 2), after the DC eq. 28 filter
         if use_pprev:
             q1 = eq28_filter(alpha, p1, p_prev[0])
@@ -1828,6 +1981,12 @@ def window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_pprev, alpha, k
 @njit(inline="always", **_JIT)
 def evaluate_rows(W, P, n_rows, J, G, viol, feas):
     """``evaluate_population(problem, P[:n_rows])``: :func:`evaluate_window` on the window W."""
+    if W[26].shape[0] > 0:
+        # straight to the lockstep code: one call with 34 arguments less per evaluation
+        evaluate_window_simd(W[26], P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10],
+                             W[11], W[12], W[13], W[14], W[15], W[16], W[17], W[18], W[19], W[20], W[21], W[22],
+                             W[23], W[24], W[25], J, G, viol, feas)
+        return
     evaluate_window_into(W[26], P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10],
                          W[11], W[12], W[13], W[14], W[15], W[16], W[17], W[18], W[19], W[20], W[21], W[22],
                          W[23], W[24], W[25], J, G, viol, feas)
@@ -2100,7 +2259,7 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     (N_IOPT,), fopt (N_FOPT,): option codes (see the I_* / F_* indices). x0 (3,) x(0); z (n+1, 3)
     standard normals of the noise stream, drawn by the caller in the reference's order; noise_std
     (3,); p_true (n+1, 6) true p(t_k) of Table 1; lower/upper (6,) p_MIN/p_MAX; wq (nw+1,)
-    quadrature weights; scale (14,) magnitude divisors; simd: J1/J2 in lockstep.
+    quadrature weights; scale (14,) magnitude divisors; simd: the population evaluated in lockstep.
 
     Returns x, y (n+1, 3), u (n+1,), p_applied, p_raw (n+1, 6), win (5, n - nw) rows J1, J2,
     n_front, n_feasible, chosen_feasible, front_X (m, 6), front_J (m, 2), n_eval, diverged, and
@@ -2120,7 +2279,7 @@ def run_closed_loop_moo(st, iopt, fopt, mopt, x0, z, noise_std, p_true, lower, u
     st: the run's optimiser stream as a PCG64 state array (``pcg_state``); mopt (N_MOPT,): the
     algorithm's settings (``dc_motor_fast.encode_moo_options``); powfn: numpy's power loop
     (``numpy_power_loop``), for SBX, the polynomial mutation and L_p. The other arguments and the
-    returned tuple are :func:`run_closed_loop`'s (the DE slots of iopt/fopt are unused); J1/J2 are
+    returned tuple are :func:`run_closed_loop`'s (the DE slots of iopt/fopt are unused); the population is
     evaluated in lockstep.
     """
     return closed_loop(st, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, True, mopt, powfn)

@@ -69,6 +69,12 @@ def test_lockstep_objectives_equal_candidate_by_candidate(n_rows):
     ({"name": "rand/2/dir", "F": 0.6}, {"optimiser": {"bounds_handling": "resample", "NP": 13}}),
     ({"name": "best/1/exp", "F": 0.5}, {"optimiser": {"bounds_handling": "reflect", "violation_measure": "count"},
                                          "window": {"constraint_u_over": "window"}}),
+    # the constraints' other code paths in lockstep: accelerations from the samples and from the
+    # true plant, no DC eq. 28 filter (g1/g2 from the raw candidate), the magnitude over the window
+    ({"name": "rand/1/bin", "F": 0.5}, {"controller": {"acceleration": "difference"}, "filter": {"kind": "none"},
+                                        "window": {"constraint_u_over": "window"}}),
+    ({"name": "current-to-best/1", "F": 0.5, "K": 0.4}, {"controller": {"acceleration": "plant"},
+                                                          "window": {"constraint_u": "raw"}}),
 ])
 def test_whole_run_equals_the_baseline_engine(variant, options):
     cfg = resolve(dm.SCHEMA, {"plant": {"t_final": 0.3}, **options})
