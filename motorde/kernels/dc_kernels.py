@@ -1193,18 +1193,18 @@ def choose(J, viol, feas, n, rule, w1, w2, eta, powfn=0):
 @njit(**_JIT)
 def child_survives(rng, pJ, pv, pf, cJ, cv, cf, tie_rule, survival, take):
     """take (NP,) bool: the child replaces its parent (Algorithm 2). One coin per pair is always
-    drawn, before any comparison, as in the reference."""
+    drawn, in pair order, whatever the comparisons give, as in the reference."""
     n_pop = pJ.shape[0]
-    coin = np.empty(n_pop, np.bool_)
     for i in range(n_pop):
-        coin[i] = draw_double(rng) <= 0.5
-    for i in range(n_pop):
+        # the comparisons draw nothing, so drawing pair i's coin here gives the reference's
+        # stream (all NP coins first) without an array for them
+        coin = draw_double(rng) <= 0.5
         if pf[i] and cf[i]:
             if survival == SURV_PARETO:
                 c_dom = dominates2(cJ[i, 0], cJ[i, 1], pJ[i, 0], pJ[i, 1])
                 p_dom = dominates2(pJ[i, 0], pJ[i, 1], cJ[i, 0], cJ[i, 1])
                 if tie_rule == TIE_COIN:
-                    tt = coin[i]
+                    tt = coin
                 elif tie_rule == TIE_PARENT:
                     tt = False
                 else:
@@ -1221,11 +1221,15 @@ def child_survives(rng, pJ, pv, pf, cJ, cv, cf, tie_rule, survival, take):
 @njit(**_JIT)
 def merge(take, X, J, G, viol, feas, cX, cJ, cG, cv, cf):
     """Parent arrays (NP, .) become the next generation: child rows where ``take``."""
+    # element by element: a row slice assignment costs more than copying its 22 floats
     for i in range(X.shape[0]):
         if take[i]:
-            X[i] = cX[i]
-            J[i] = cJ[i]
-            G[i] = cG[i]
+            for j in range(X.shape[1]):
+                X[i, j] = cX[i, j]
+            J[i, 0] = cJ[i, 0]
+            J[i, 1] = cJ[i, 1]
+            for c in range(G.shape[1]):
+                G[i, c] = cG[i, c]
             viol[i] = cv[i]
             feas[i] = cf[i]
 
@@ -1240,7 +1244,15 @@ def rows_equal(A, i, B, j):
 
 @njit(**_JIT)
 def archive_update(aX, aJ, na, X, J, feas, n):
-    """Feasible non-dominated members of archive[:na] U feasible rows of X[:n], deduplicated.
+    """Feasible non-dominated members of archive[:na] U feasible rows of X[:n], deduplicated
+    (:func:`archive_insert` of every feasible row)."""
+    return archive_insert(aX, aJ, na, X, J, feas, feas, n)
+
+
+@njit(**_JIT)
+def archive_insert(aX, aJ, na, X, J, feas, sel, n):
+    """Feasible non-dominated members of archive[:na] U the feasible rows of X[:n] where sel
+    (n,) is True, deduplicated (``update_archive`` of the archive and those rows).
 
     aX (cap, 6), aJ (cap, 2): the archive (its members are feasible, mutually non-dominated and
     distinct, which every archive this loop produces is). Returns (aX, aJ, na), reallocated when
@@ -1255,7 +1267,7 @@ def archive_update(aX, aJ, na, X, J, feas, n):
     cand = np.empty(n, np.int64)
     nc = 0
     for r in range(n):
-        if not feas[r]:
+        if not (feas[r] and sel[r]):
             continue
         dup = False
         for q in range(na0):
@@ -2182,28 +2194,41 @@ def _optimiser_workspace(NP, opt):
     return impl
 
 
-def optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn):
+def optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn):
     """The optimiser's generations on the window W from the evaluated pop, the memory aX[:na],
     aJ[:na] updated after each (Algorithm 1 line 25); -> (aX, aJ, na, evaluations). Chosen when
     compiling, by the type of opt: the DE settings tuple (``mde.mde_optimise``) or the NSGA-II /
-    PSO settings array (:func:`moo_generations`, powers by numpy's loop powfn)."""
+    PSO settings array (:func:`moo_generations`, powers by numpy's loop powfn).
+
+    changed_only (MDE): after a generation, only the rows that the merge replaced are offered to
+    the memory. The same memory, in the same order, whenever every member's J is its J on this
+    window (the memory re-evaluated, ``memory.reevaluate``): a row kept from the generation
+    before was offered then, and whatever became of it (a duplicate, dominated, inserted and
+    kept, or removed by a member that dominates it) makes it a duplicate of a member or
+    dominated now, by transitivity of dominance; a row equal to it has its J and shares its fate.
+    Without the re-evaluation a member's J can be stale and its X equal to a row's whose J
+    differs, so every row is offered (the caller passes False)."""
 
 
 @overload(optimise_window, inline="always")
-def _optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn):
+def _optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn):
     if isinstance(opt, types.Array):
-        return lambda rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn: moo_generations(
+        return lambda rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn: moo_generations(
             rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn)
 
     # MDE's loop stays in the caller (inlined): every extra level of calls above evaluate_window
     # makes numba optimise that code once more on a cold cache
-    def impl(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn):
+    def impl(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn):
         X, J, G, viol, feas = pop
         NP = X.shape[0]
+        take = ws[1][3]   # the rows the generation's merge replaced
         for _g in range(opt[0]):
             mde_generation(rng, W, pop, ws[0], ws[1], opt)
             if memory_on:
-                aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
+                if changed_only:
+                    aX, aJ, na = archive_insert(aX, aJ, na, X, J, feas, take, NP)
+                else:
+                    aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
         return aX, aJ, na, opt[0] * NP
     return impl
 
@@ -2223,7 +2248,7 @@ def solve_window(rng, W, pop, ws, aX, aJ, na, have_memory, previous, span, onlin
     evaluations, n_start: the memory size the window started from, after re-evaluation, or
     the front's size without the memory).
     """
-    NP, memory_on, reevaluate, n_seed_max, rule, set_archive, w1, w2, eta, cap = online
+    NP, memory_on, reevaluate, n_seed_max, rule, set_archive, w1, w2, eta, cap, changed_only = online
     X, J, G, viol, feas = pop
     fmask = np.empty(NP, np.bool_)
     n_eval = 0
@@ -2240,7 +2265,7 @@ def solve_window(rng, W, pop, ws, aX, aJ, na, have_memory, previous, span, onlin
             na = 0
         aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
         have_memory = True
-    aX, aJ, na, n_gen = optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn)
+    aX, aJ, na, n_gen = optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn)
     n_eval += n_gen
     if memory_on:
         na = cap_memory(aX, aJ, na, cap, w1, w2, eta, powfn)
@@ -2317,8 +2342,9 @@ def closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, sca
     eta = fopt[F_ETA]
     alpha = fopt[F_ALPHA]
     diverge_abs = fopt[F_DIVERGE]
+    # the baseline engine (simd False) keeps offering every row to the memory
     online = (NP, memory_on, iopt[I_REEVAL] != 0, iopt[I_NSEEDMAX], iopt[I_RULE], iopt[I_SET] == SET_ARCHIVE,
-              w1, w2, eta, iopt[I_CAP])
+              w1, w2, eta, iopt[I_CAP], simd and iopt[I_REEVAL] != 0)
     nds_at_start = iopt[I_NDSCOUNT] == NDSCOUNT_START
 
     x = np.full((n + 1, 3), np.nan)

@@ -75,6 +75,10 @@ def test_lockstep_objectives_equal_candidate_by_candidate(n_rows):
                                         "window": {"constraint_u_over": "window"}}),
     ({"name": "current-to-best/1", "F": 0.5, "K": 0.4}, {"controller": {"acceleration": "plant"},
                                                           "window": {"constraint_u": "raw"}}),
+    # the memory: only the replaced rows are offered to it when it is re-evaluated (above, the
+    # default), every row when it is not, a cap between windows, a coin-free tie rule
+    ({"name": "current-to-rand/1", "F": 0.5, "K": 0.4}, {"memory": {"reevaluate": False}}),
+    ({"name": "rand/1/exp", "F": 0.7}, {"memory": {"cap": 5}, "optimiser": {"tie_rule": "child"}}),
 ])
 def test_whole_run_equals_the_baseline_engine(variant, options):
     cfg = resolve(dm.SCHEMA, {"plant": {"t_final": 0.3}, **options})
