@@ -69,7 +69,7 @@ inline (``pcg_state``, ``set_pcg_state``; tests/experiments/test_pcg_stream.py).
 
 Speed without changing a float (issue 15, docs/performance.md): ``distinct_indices_pcg`` selects
 the distinct indices branch-free on packed integer keys, and ``evaluate_window_simd`` evaluates
-the window's objectives, constraints and violation for LANES candidates in lockstep
+the window's objectives, constraints and violation for up to 32 candidates in lockstep
 (structure of arrays, vectorised), both with the reference's operations in the reference's order
 per candidate (tests/experiments/test_dc_simd.py).
 
@@ -443,62 +443,58 @@ def control_with(q1, q2, q3, q4, q5, q6, xs1, xs2, acc, kp, kd, w_ref, sign):
 
 # --- the window evaluation in lockstep (structure of arrays) -------------------------------
 
-LANES = 8   # candidates per SIMD block: 8 float64, one AVX-512 or two AVX2 registers
-# rows of a block: p_bar, the model state, the 18 sensitivities, J1 and J2
+# A chunk of the buffer: up to CHUNK candidates as the columns of rows of CHUNK floats. Its
+# loops run over the number of candidates, known only at run time, which LLVM vectorises (AVX2
+# here) with a scalar tail; over a constant 8 it unrolled the small loops completely and left
+# them scalar, and padded 25 candidates to 32.
+CHUNK = 32
 R_P = 0      # 6 rows p1..p6
 R_X = 6      # 3 rows x0..x2
 R_S = 9      # 18 rows s_ij, i-major (s00, s01, s02, s10, ...)
 R_J = 27     # J1, J2
-N_ROWS = 29
-# The constraints and the violation take CHUNK candidates at a time, as rows of CHUNK after the
-# block (from CB on): their loops run over a count known only at run time, which LLVM
-# vectorises; a loop over a block's 8 lanes it unrolls completely and then leaves scalar.
-CHUNK = 4 * LANES
-CB = N_ROWS * LANES
-C_P = 0      # 6 rows p1..p6
-C_J = 6      # J1, J2
-C_Q = 8      # 6 rows q1..q6: p_bar after the DC eq. 28 filter
-C_LO = 14    # lowest and highest control over the samples (u_lo, u_hi)
-C_HI = 15
-C_G = 16     # 14 rows g1, g2, g3 (6), g4 (6)
-C_V = 30     # the violation
-C_ROWS = 31
-SIMD_BUFFER = CB + C_ROWS * CHUNK
+C_Q = 29     # 6 rows q1..q6: p_bar after the DC eq. 28 filter
+C_LO = 35    # lowest and highest control over the samples (u_lo, u_hi)
+C_HI = 36
+C_G = 37     # 14 rows g1, g2, g3 (6), g4 (6)
+C_V = 51     # the violation
+C_ROWS = 52
+SIMD_BUFFER = C_ROWS * CHUNK
 
 
 @njit(**_JIT)
-def window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt):
-    """J1, J2 (DC eqs. 3-12) of the LANES candidates whose p_bar fill rows R_P.. of the block B.
+def window_objectives_chunk(B, nc, n, x_start, u_win, x_meas, wq, dt):
+    """J1, J2 (rows R_J..; DC eqs. 3-12) of the nc (<= CHUNK) candidates whose p_bar fill rows
+    R_P.. of the chunk B.
 
     The loop body is :func:`evaluate_window_into`'s, operation for operation, with every state
     and sensitivity a row of B and the candidates as the inner loop: the rows sit at constant
-    offsets in one array, so the compiler vectorises the loop without run-time overlap checks,
+    offsets in one array, so the compiler vectorises the loop (a dependence distance of CHUNK at most),
     and what is common to the window (u, the measured state, the weight) is loaded once per
     step for all candidates."""
-    for l in range(LANES):
-        B[(R_X + 0) * LANES + l] = x_start[0]
-        B[(R_X + 1) * LANES + l] = x_start[1]
-        B[(R_X + 2) * LANES + l] = x_start[2]
+    for l in range(nc):
+        B[(R_X + 0) * CHUNK + l] = x_start[0]
+        B[(R_X + 1) * CHUNK + l] = x_start[1]
+        B[(R_X + 2) * CHUNK + l] = x_start[2]
         for q in range(18):
-            B[(R_S + q) * LANES + l] = 0.0
-        B[R_J * LANES + l] = 0.0
-        B[(R_J + 1) * LANES + l] = 0.0
+            B[(R_S + q) * CHUNK + l] = 0.0
+        B[R_J * CHUNK + l] = 0.0
+        B[(R_J + 1) * CHUNK + l] = 0.0
     for k in range(n):
         u = u_win[k]
         m0 = x_meas[k, 0]
         m1 = x_meas[k, 1]
         m2 = x_meas[k, 2]
         w = wq[k + 1]
-        for l in range(LANES):
-            p1 = B[0 * LANES + l]; p2 = B[1 * LANES + l]; p3 = B[2 * LANES + l]
-            p4 = B[3 * LANES + l]; p5 = B[4 * LANES + l]; p6 = B[5 * LANES + l]
-            x0 = B[6 * LANES + l]; x1 = B[7 * LANES + l]; x2 = B[8 * LANES + l]
-            s00 = B[9 * LANES + l]; s01 = B[10 * LANES + l]; s02 = B[11 * LANES + l]
-            s10 = B[12 * LANES + l]; s11 = B[13 * LANES + l]; s12 = B[14 * LANES + l]
-            s20 = B[15 * LANES + l]; s21 = B[16 * LANES + l]; s22 = B[17 * LANES + l]
-            s30 = B[18 * LANES + l]; s31 = B[19 * LANES + l]; s32 = B[20 * LANES + l]
-            s40 = B[21 * LANES + l]; s41 = B[22 * LANES + l]; s42 = B[23 * LANES + l]
-            s50 = B[24 * LANES + l]; s51 = B[25 * LANES + l]; s52 = B[26 * LANES + l]
+        for l in range(nc):
+            p1 = B[0 * CHUNK + l]; p2 = B[1 * CHUNK + l]; p3 = B[2 * CHUNK + l]
+            p4 = B[3 * CHUNK + l]; p5 = B[4 * CHUNK + l]; p6 = B[5 * CHUNK + l]
+            x0 = B[6 * CHUNK + l]; x1 = B[7 * CHUNK + l]; x2 = B[8 * CHUNK + l]
+            s00 = B[9 * CHUNK + l]; s01 = B[10 * CHUNK + l]; s02 = B[11 * CHUNK + l]
+            s10 = B[12 * CHUNK + l]; s11 = B[13 * CHUNK + l]; s12 = B[14 * CHUNK + l]
+            s20 = B[15 * CHUNK + l]; s21 = B[16 * CHUNK + l]; s22 = B[17 * CHUNK + l]
+            s30 = B[18 * CHUNK + l]; s31 = B[19 * CHUNK + l]; s32 = B[20 * CHUNK + l]
+            s40 = B[21 * CHUNK + l]; s41 = B[22 * CHUNK + l]; s42 = B[23 * CHUNK + l]
+            s50 = B[24 * CHUNK + l]; s51 = B[25 * CHUNK + l]; s52 = B[26 * CHUNK + l]
             nx0 = x0 + dt * x1
             nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
             nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
@@ -529,28 +525,28 @@ def window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt):
             e0 = m0 - nx0
             e1 = m1 - nx1
             e2 = m2 - nx2
-            J1 = B[27 * LANES + l] + w * (e0 * e0 + e1 * e1 + e2 * e2)
+            J1 = B[27 * CHUNK + l] + w * (e0 * e0 + e1 * e1 + e2 * e2)
             g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)
             g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
             g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
             g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
             g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
             g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
-            J2 = B[28 * LANES + l] + w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
-            B[6 * LANES + l] = nx0; B[7 * LANES + l] = nx1; B[8 * LANES + l] = nx2
-            B[9 * LANES + l] = s00; B[10 * LANES + l] = s01; B[11 * LANES + l] = s02
-            B[12 * LANES + l] = s10; B[13 * LANES + l] = s11; B[14 * LANES + l] = s12
-            B[15 * LANES + l] = s20; B[16 * LANES + l] = s21; B[17 * LANES + l] = s22
-            B[18 * LANES + l] = s30; B[19 * LANES + l] = s31; B[20 * LANES + l] = s32
-            B[21 * LANES + l] = s40; B[22 * LANES + l] = s41; B[23 * LANES + l] = s42
-            B[24 * LANES + l] = s50; B[25 * LANES + l] = s51; B[26 * LANES + l] = s52
-            B[27 * LANES + l] = J1; B[28 * LANES + l] = J2
+            J2 = B[28 * CHUNK + l] + w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
+            B[6 * CHUNK + l] = nx0; B[7 * CHUNK + l] = nx1; B[8 * CHUNK + l] = nx2
+            B[9 * CHUNK + l] = s00; B[10 * CHUNK + l] = s01; B[11 * CHUNK + l] = s02
+            B[12 * CHUNK + l] = s10; B[13 * CHUNK + l] = s11; B[14 * CHUNK + l] = s12
+            B[15 * CHUNK + l] = s20; B[16 * CHUNK + l] = s21; B[17 * CHUNK + l] = s22
+            B[18 * CHUNK + l] = s30; B[19 * CHUNK + l] = s31; B[20 * CHUNK + l] = s32
+            B[21 * CHUNK + l] = s40; B[22 * CHUNK + l] = s41; B[23 * CHUNK + l] = s42
+            B[24 * CHUNK + l] = s50; B[25 * CHUNK + l] = s51; B[26 * CHUNK + l] = s52
+            B[27 * CHUNK + l] = J1; B[28 * CHUNK + l] = J2
 
 @njit(**_JIT)
 def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, alpha, kp, kd, w_ref, sign, acc_mode,
                              dt, lower, upper, u_min, u_max, viol_measure, scale, u_over_window, xw, x2pw, ptw):
     """G (rows C_G..) and the violation (row C_V) of the nc (<= CHUNK) candidates of the chunk
-    of B whose p_bar and J1/J2 are in rows C_P.. and C_J..; the other arguments are
+    B whose p_bar and J1/J2 are in rows R_P.. and R_J..; the other arguments are
     :func:`evaluate_window_into`'s.
 
     Each candidate gets the candidate loop's operations in its order (control_u's expression, the
@@ -560,8 +556,8 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
     inf = np.inf
     pp0 = p_prev[0]; pp1 = p_prev[1]; pp2 = p_prev[2]; pp3 = p_prev[3]; pp4 = p_prev[4]; pp5 = p_prev[5]
     for la in range(nc):
-        a1 = B[CB + (C_P + 0) * CHUNK + la]; a2 = B[CB + (C_P + 1) * CHUNK + la]; a3 = B[CB + (C_P + 2) * CHUNK + la]
-        a4 = B[CB + (C_P + 3) * CHUNK + la]; a5 = B[CB + (C_P + 4) * CHUNK + la]; a6 = B[CB + (C_P + 5) * CHUNK + la]
+        a1 = B[(R_P + 0) * CHUNK + la]; a2 = B[(R_P + 1) * CHUNK + la]; a3 = B[(R_P + 2) * CHUNK + la]
+        a4 = B[(R_P + 3) * CHUNK + la]; a5 = B[(R_P + 4) * CHUNK + la]; a6 = B[(R_P + 5) * CHUNK + la]
         if use_pprev:
             a1 = eq28_filter(alpha, a1, pp0)
             a2 = eq28_filter(alpha, a2, pp1)
@@ -569,8 +565,8 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
             a4 = eq28_filter(alpha, a4, pp3)
             a5 = eq28_filter(alpha, a5, pp4)
             a6 = eq28_filter(alpha, a6, pp5)
-        B[CB + (C_Q + 0) * CHUNK + la] = a1; B[CB + (C_Q + 1) * CHUNK + la] = a2; B[CB + (C_Q + 2) * CHUNK + la] = a3
-        B[CB + (C_Q + 3) * CHUNK + la] = a4; B[CB + (C_Q + 4) * CHUNK + la] = a5; B[CB + (C_Q + 5) * CHUNK + la] = a6
+        B[(C_Q + 0) * CHUNK + la] = a1; B[(C_Q + 1) * CHUNK + la] = a2; B[(C_Q + 2) * CHUNK + la] = a3
+        B[(C_Q + 3) * CHUNK + la] = a4; B[(C_Q + 4) * CHUNK + la] = a5; B[(C_Q + 5) * CHUNK + la] = a6
     xs1 = xc[1]
     xs2 = xc[2]
     model = acc_mode == ACC_MODEL
@@ -578,12 +574,12 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
     if not model:
         acc_c = window_acceleration(acc_mode, xs1, xs2, x2_prev, p_true_c, dt)
     for lb in range(nc):
-        b1 = B[CB + (C_Q + 0) * CHUNK + lb]; b2 = B[CB + (C_Q + 1) * CHUNK + lb]; b3 = B[CB + (C_Q + 2) * CHUNK + lb]
-        b4 = B[CB + (C_Q + 3) * CHUNK + lb]; b5 = B[CB + (C_Q + 4) * CHUNK + lb]; b6 = B[CB + (C_Q + 5) * CHUNK + lb]
+        b1 = B[(C_Q + 0) * CHUNK + lb]; b2 = B[(C_Q + 1) * CHUNK + lb]; b3 = B[(C_Q + 2) * CHUNK + lb]
+        b4 = B[(C_Q + 3) * CHUNK + lb]; b5 = B[(C_Q + 4) * CHUNK + lb]; b6 = B[(C_Q + 5) * CHUNK + lb]
         acc_b = -b1 * xs1 + b2 * xs2 - b6 if model else acc_c
         u_b = control_with(b1, b2, b3, b4, b5, b6, xs1, xs2, acc_b, kp, kd, w_ref, sign)
-        B[CB + C_LO * CHUNK + lb] = u_b
-        B[CB + C_HI * CHUNK + lb] = u_b
+        B[C_LO * CHUNK + lb] = u_b
+        B[C_HI * CHUNK + lb] = u_b
     if u_over_window:
         for jw in range(xw.shape[0]):
             ws1 = xw[jw, 1]
@@ -592,20 +588,20 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
             if not model:
                 acc_w = window_acceleration(acc_mode, ws1, ws2, x2pw[jw], ptw[jw], dt)
             for lc in range(nc):
-                c1 = B[CB + (C_Q + 0) * CHUNK + lc]; c2 = B[CB + (C_Q + 1) * CHUNK + lc]
-                c3 = B[CB + (C_Q + 2) * CHUNK + lc]; c4 = B[CB + (C_Q + 3) * CHUNK + lc]
-                c5 = B[CB + (C_Q + 4) * CHUNK + lc]; c6 = B[CB + (C_Q + 5) * CHUNK + lc]
+                c1 = B[(C_Q + 0) * CHUNK + lc]; c2 = B[(C_Q + 1) * CHUNK + lc]
+                c3 = B[(C_Q + 2) * CHUNK + lc]; c4 = B[(C_Q + 3) * CHUNK + lc]
+                c5 = B[(C_Q + 4) * CHUNK + lc]; c6 = B[(C_Q + 5) * CHUNK + lc]
                 acc_cl = -c1 * ws1 + c2 * ws2 - c6 if model else acc_w
                 u_c = control_with(c1, c2, c3, c4, c5, c6, ws1, ws2, acc_cl, kp, kd, w_ref, sign)
-                lo_c = B[CB + C_LO * CHUNK + lc]
-                hi_c = B[CB + C_HI * CHUNK + lc]
+                lo_c = B[C_LO * CHUNK + lc]
+                hi_c = B[C_HI * CHUNK + lc]
                 # the candidate loop's rule: a non-finite sample control makes both NaN, else
                 # np.minimum / np.maximum, which keep a NaN already there
                 finite_c = abs(u_c) < inf
                 keep_lo = (lo_c != lo_c) | (lo_c < u_c)
                 keep_hi = (hi_c != hi_c) | (hi_c > u_c)
-                B[CB + C_LO * CHUNK + lc] = (lo_c if keep_lo else u_c) if finite_c else np.nan
-                B[CB + C_HI * CHUNK + lc] = (hi_c if keep_hi else u_c) if finite_c else np.nan
+                B[C_LO * CHUNK + lc] = (lo_c if keep_lo else u_c) if finite_c else np.nan
+                B[C_HI * CHUNK + lc] = (hi_c if keep_hi else u_c) if finite_c else np.nan
     s0 = scale[0]; s1 = scale[1]; s2 = scale[2]; s3 = scale[3]; s4 = scale[4]; s5 = scale[5]; s6 = scale[6]
     s7 = scale[7]; s8 = scale[8]; s9 = scale[9]; s10 = scale[10]; s11 = scale[11]; s12 = scale[12]
     s13 = scale[13]
@@ -613,19 +609,19 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
     up0 = upper[0]; up1 = upper[1]; up2 = upper[2]; up3 = upper[3]; up4 = upper[4]; up5 = upper[5]
     count = viol_measure == VM_COUNT
     for l in range(nc):
-        p1 = B[CB + (C_P + 0) * CHUNK + l]; p2 = B[CB + (C_P + 1) * CHUNK + l]; p3 = B[CB + (C_P + 2) * CHUNK + l]
-        p4 = B[CB + (C_P + 3) * CHUNK + l]; p5 = B[CB + (C_P + 4) * CHUNK + l]; p6 = B[CB + (C_P + 5) * CHUNK + l]
-        g0 = B[CB + C_HI * CHUNK + l] - u_max
-        g1 = u_min - B[CB + C_LO * CHUNK + l]
+        p1 = B[(R_P + 0) * CHUNK + l]; p2 = B[(R_P + 1) * CHUNK + l]; p3 = B[(R_P + 2) * CHUNK + l]
+        p4 = B[(R_P + 3) * CHUNK + l]; p5 = B[(R_P + 4) * CHUNK + l]; p6 = B[(R_P + 5) * CHUNK + l]
+        g0 = B[C_HI * CHUNK + l] - u_max
+        g1 = u_min - B[C_LO * CHUNK + l]
         g2 = p1 - up0; g3 = p2 - up1; g4 = p3 - up2; g5 = p4 - up3; g6 = p5 - up4; g7 = p6 - up5
         g8 = lo0 - p1; g9 = lo1 - p2; g10 = lo2 - p3; g11 = lo3 - p4; g12 = lo4 - p5; g13 = lo5 - p6
-        B[CB + (C_G + 0) * CHUNK + l] = g0; B[CB + (C_G + 1) * CHUNK + l] = g1
-        B[CB + (C_G + 2) * CHUNK + l] = g2; B[CB + (C_G + 3) * CHUNK + l] = g3; B[CB + (C_G + 4) * CHUNK + l] = g4
-        B[CB + (C_G + 5) * CHUNK + l] = g5; B[CB + (C_G + 6) * CHUNK + l] = g6; B[CB + (C_G + 7) * CHUNK + l] = g7
-        B[CB + (C_G + 8) * CHUNK + l] = g8; B[CB + (C_G + 9) * CHUNK + l] = g9; B[CB + (C_G + 10) * CHUNK + l] = g10
-        B[CB + (C_G + 11) * CHUNK + l] = g11; B[CB + (C_G + 12) * CHUNK + l] = g12; B[CB + (C_G + 13) * CHUNK + l] = g13
+        B[(C_G + 0) * CHUNK + l] = g0; B[(C_G + 1) * CHUNK + l] = g1
+        B[(C_G + 2) * CHUNK + l] = g2; B[(C_G + 3) * CHUNK + l] = g3; B[(C_G + 4) * CHUNK + l] = g4
+        B[(C_G + 5) * CHUNK + l] = g5; B[(C_G + 6) * CHUNK + l] = g6; B[(C_G + 7) * CHUNK + l] = g7
+        B[(C_G + 8) * CHUNK + l] = g8; B[(C_G + 9) * CHUNK + l] = g9; B[(C_G + 10) * CHUNK + l] = g10
+        B[(C_G + 11) * CHUNK + l] = g11; B[(C_G + 12) * CHUNK + l] = g12; B[(C_G + 13) * CHUNK + l] = g13
         # core.problem.violation: a non-finite J or G is maximally infeasible
-        ok = (abs(B[CB + C_J * CHUNK + l]) < inf) & (abs(B[CB + (C_J + 1) * CHUNK + l]) < inf)
+        ok = (abs(B[R_J * CHUNK + l]) < inf) & (abs(B[(R_J + 1) * CHUNK + l]) < inf)
         ok = ok & (abs(g0) < inf) & (abs(g1) < inf) & (abs(g2) < inf) & (abs(g3) < inf) & (abs(g4) < inf)
         ok = ok & (abs(g5) < inf) & (abs(g6) < inf) & (abs(g7) < inf) & (abs(g8) < inf) & (abs(g9) < inf)
         ok = ok & (abs(g10) < inf) & (abs(g11) < inf) & (abs(g12) < inf) & (abs(g13) < inf)
@@ -635,7 +631,7 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
             any4 = (g8 > 0.0) | (g9 > 0.0) | (g10 > 0.0) | (g11 > 0.0) | (g12 > 0.0) | (g13 > 0.0)
             v = ((1.0 if g0 > 0.0 else 0.0) + (1.0 if g1 > 0.0 else 0.0)) + ((1.0 if any3 else 0.0)
                                                                          + (1.0 if any4 else 0.0))
-            B[CB + C_V * CHUNK + l] = v if ok else 4.0
+            B[C_V * CHUNK + l] = v if ok else 4.0
         else:
             # numpy's pairwise sum of the 14 terms, as in the candidate loop
             t0 = max(g0, 0.0) / s0; t1 = max(g1, 0.0) / s1; t2 = max(g2, 0.0) / s2; t3 = max(g3, 0.0) / s3
@@ -649,7 +645,7 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
             v += t11
             v += t12
             v += t13
-            B[CB + C_V * CHUNK + l] = v if ok else inf
+            B[C_V * CHUNK + l] = v if ok else inf
 
 
 @njit(**_JIT)
@@ -657,34 +653,25 @@ def evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
                          use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
                          viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas):
     """:func:`evaluate_window_into` (same arguments and outputs) in the buffer B (SIMD_BUFFER,),
-    CHUNK candidates at a time: J1/J2 LANES at a time by :func:`window_objectives_block` (the
-    last block padded with copies of the chunk's last row), then G and the violation of the
-    chunk by :func:`window_constraints_chunk`."""
+    CHUNK candidates at a time: J1/J2 by :func:`window_objectives_chunk`, then G and the
+    violation by :func:`window_constraints_chunk`."""
     n = u_win.shape[0]
     for c0 in range(0, n_rows, CHUNK):
         nc = min(CHUNK, n_rows - c0)
-        for b0 in range(0, nc, LANES):
-            for l in range(LANES):
-                r = c0 + min(b0 + l, nc - 1)
-                for j in range(6):
-                    B[j * LANES + l] = P[r, j]
-            window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt)
-            for l in range(min(LANES, nc - b0)):
-                i = b0 + l
-                for j in range(6):
-                    B[CB + (C_P + j) * CHUNK + i] = B[j * LANES + l]
-                B[CB + C_J * CHUNK + i] = B[R_J * LANES + l]
-                B[CB + (C_J + 1) * CHUNK + i] = B[(R_J + 1) * LANES + l]
+        for i in range(nc):
+            for j in range(6):
+                B[(R_P + j) * CHUNK + i] = P[c0 + i, j]
+        window_objectives_chunk(B, nc, n, x_start, u_win, x_meas, wq, dt)
         window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, alpha, kp, kd, w_ref, sign,
                                  acc_mode, dt, lower, upper, u_min, u_max, viol_measure, scale, u_over_window,
                                  xw, x2pw, ptw)
         for i in range(nc):
             r = c0 + i
-            J[r, 0] = B[CB + C_J * CHUNK + i]
-            J[r, 1] = B[CB + (C_J + 1) * CHUNK + i]
+            J[r, 0] = B[R_J * CHUNK + i]
+            J[r, 1] = B[(R_J + 1) * CHUNK + i]
             for c in range(N_CON):
-                G[r, c] = B[CB + (C_G + c) * CHUNK + i]
-            v = B[CB + C_V * CHUNK + i]
+                G[r, c] = B[(C_G + c) * CHUNK + i]
+            v = B[C_V * CHUNK + i]
             viol[r] = v
             feas[r] = v == 0.0
 
@@ -712,7 +699,7 @@ def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
     The k = 0 sample is skipped: e_bar(t_m) = 0 and s(t_m) = 0, so its term is exactly zero.
 
     B: the SIMD buffer. Empty (size 0): candidate by candidate, the loop below (today's engine,
-    the baseline). Of size SIMD_BUFFER: LANES candidates in lockstep, objectives, constraints and
+    the baseline). Of size SIMD_BUFFER: CHUNK candidates in lockstep, objectives, constraints and
     violation (:func:`evaluate_window_simd`), the same operations in the same order per
     candidate, so the same floats (tests/experiments/test_dc_simd.py).
     """

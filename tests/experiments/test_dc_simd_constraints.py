@@ -7,7 +7,7 @@ and infeasible candidates, bounds violated from above and below, g1/g2 violated,
 pb5 (u infinite or NaN), a model that overflows (J inf / NaN), a NaN candidate, a window sample
 whose control is not finite; both violation measures, the control over the window on and off,
 the DC eq. 28 filter on and off, the three acceleration estimates; row counts that are not a
-multiple of LANES.
+multiple of the vector width, and more than one chunk (CHUNK = 32).
 """
 import numpy as np
 import pytest
