@@ -27,6 +27,7 @@ kernel                        numpy reference
 ``child_survives``            ``selection.child_survives``
 ``merge``                     ``selection.merge``
 ``archive_update``            ``archive.update_archive``
+``archive_insert``            ``archive.update_archive`` of selected rows (MDE: the replaced ones)
 ``front_mask``                ``online._front_of``
 ``lp_distance``               ``decision.lp_distance`` (DC eq. 27)
 ``choose``                    ``decision.choose``
