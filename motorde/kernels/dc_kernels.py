@@ -18,7 +18,7 @@ kernel                        numpy reference
 ``evaluate_rows``             ``core.problem.evaluate_population`` on a ``DCWindowProblem``
 ``distinct_indices``          ``de_variants.distinct_indices`` (``distinct_indices_pcg``: branch-free;
                               ``distinct_indices_lanes``: rows drawn in lockstep, ``pcg_jump``)
-``evaluate_window_into``      ``evaluate_window``, J1/J2 optionally by ``window_objectives_simd``
+``evaluate_window_into``      ``evaluate_window``, optionally in lockstep by ``evaluate_window_simd``
 ``binomial_mask``             ``de_variants.binomial_mask``
 ``exponential_mask``          ``de_variants.exponential_mask``
 ``mutate``                    the five mutations of ``de_variants`` (9 variants = mutation x crossover)
@@ -28,6 +28,7 @@ kernel                        numpy reference
 ``child_survives``            ``selection.child_survives``
 ``merge``                     ``selection.merge``
 ``archive_update``            ``archive.update_archive``
+``archive_insert``            ``archive.update_archive`` of selected rows (MDE: the replaced ones)
 ``front_mask``                ``online._front_of``
 ``lp_distance``               ``decision.lp_distance`` (DC eq. 27)
 ``choose``                    ``decision.choose``
@@ -70,9 +71,10 @@ inline (``pcg_state``, ``set_pcg_state``; tests/experiments/test_pcg_stream.py).
 
 Speed without changing a float (issue 15, docs/performance.md): ``distinct_indices_lanes`` draws
 the uniform block's rows as PCG64 streams in lockstep (each jumped ahead to its first draw) and
-selects the distinct indices branch-free on packed integer keys, and ``window_objectives_simd``
-evaluates J1/J2 for LANES candidates in lockstep (structure of arrays, vectorised), both with the
-reference's operations in the reference's order per candidate (tests/experiments/test_dc_simd.py,
+selects the distinct indices branch-free on packed integer keys, and ``evaluate_window_simd``
+evaluates the window's objectives, constraints and violation for up to 32 candidates in lockstep
+(structure of arrays, vectorised), both with the reference's operations in the reference's order
+per candidate (tests/experiments/test_dc_simd.py, test_dc_simd_constraints.py,
 test_distinct_indices_lanes.py).
 
 All of this module's compiled code lives in this one file on purpose: numba's on-disk cache
@@ -420,10 +422,23 @@ def control_u(q1, q2, q3, q4, q5, q6, xs1, xs2, x2p, pt, acc_mode, dt, kp, kd, w
     xs2; x2p: the speed one sample earlier, pt (6,): true p (acceleration "plant")."""
     if acc_mode == ACC_MODEL:
         acc = -q1 * xs1 + q2 * xs2 - q6
-    elif acc_mode == ACC_DIFFERENCE:
-        acc = (xs1 - x2p) / dt
     else:
-        acc = -pt[0] * xs1 + pt[1] * xs2 - pt[5]
+        acc = window_acceleration(acc_mode, xs1, xs2, x2p, pt, dt)
+    return control_with(q1, q2, q3, q4, q5, q6, xs1, xs2, acc, kp, kd, w_ref, sign)
+
+
+@njit(inline="always", **_JIT)
+def window_acceleration(acc_mode, xs1, xs2, x2p, pt, dt):
+    """The acceleration of :func:`control_u` that does not depend on the candidate
+    (ACC_DIFFERENCE, ACC_PLANT): one value per sample for all candidates."""
+    if acc_mode == ACC_DIFFERENCE:
+        return (xs1 - x2p) / dt
+    return -pt[0] * xs1 + pt[1] * xs2 - pt[5]
+
+
+@njit(inline="always", **_JIT)
+def control_with(q1, q2, q3, q4, q5, q6, xs1, xs2, acc, kp, kd, w_ref, sign):
+    """DC eq. 2 given the acceleration estimate acc (the body of :func:`control_u`)."""
     e = w_ref - xs1
     num = kp * e + kd * (-acc) + q1 * q2 * xs2 - q1 * q1 * xs1 + sign * q1 * q6
     return num / (q2 * q5) + q3 * xs1 / q5 + q4 * xs2 / q5
@@ -432,49 +447,58 @@ def control_u(q1, q2, q3, q4, q5, q6, xs1, xs2, x2p, pt, acc_mode, dt, kp, kd, w
 
 # --- the window evaluation in lockstep (structure of arrays) -------------------------------
 
-LANES = 8   # candidates per SIMD block: 8 float64, one AVX-512 or two AVX2 registers
-# rows of a block: p_bar, the model state, the 18 sensitivities, J1 and J2
+# A chunk of the buffer: up to CHUNK candidates as the columns of rows of CHUNK floats. Its
+# loops run over the number of candidates, known only at run time, which LLVM vectorises (AVX2
+# here) with a scalar tail; over a constant 8 it unrolled the small loops completely and left
+# them scalar, and padded 25 candidates to 32.
+CHUNK = 32
 R_P = 0      # 6 rows p1..p6
 R_X = 6      # 3 rows x0..x2
 R_S = 9      # 18 rows s_ij, i-major (s00, s01, s02, s10, ...)
 R_J = 27     # J1, J2
-N_ROWS = 29
-SIMD_BUFFER = N_ROWS * LANES
+C_Q = 29     # 6 rows q1..q6: p_bar after the DC eq. 28 filter
+C_LO = 35    # lowest and highest control over the samples (u_lo, u_hi)
+C_HI = 36
+C_G = 37     # 14 rows g1, g2, g3 (6), g4 (6)
+C_V = 51     # the violation
+C_ROWS = 52
+SIMD_BUFFER = C_ROWS * CHUNK
 
 
 @njit(**_JIT)
-def window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt):
-    """J1, J2 (DC eqs. 3-12) of the LANES candidates whose p_bar fill rows R_P.. of the block B.
+def window_objectives_chunk(B, nc, n, x_start, u_win, x_meas, wq, dt):
+    """J1, J2 (rows R_J..; DC eqs. 3-12) of the nc (<= CHUNK) candidates whose p_bar fill rows
+    R_P.. of the chunk B.
 
     The loop body is :func:`evaluate_window_into`'s, operation for operation, with every state
     and sensitivity a row of B and the candidates as the inner loop: the rows sit at constant
-    offsets in one array, so the compiler vectorises the loop without run-time overlap checks,
+    offsets in one array, so the compiler vectorises the loop (a dependence distance of CHUNK at most),
     and what is common to the window (u, the measured state, the weight) is loaded once per
     step for all candidates."""
-    for l in range(LANES):
-        B[(R_X + 0) * LANES + l] = x_start[0]
-        B[(R_X + 1) * LANES + l] = x_start[1]
-        B[(R_X + 2) * LANES + l] = x_start[2]
+    for l in range(nc):
+        B[(R_X + 0) * CHUNK + l] = x_start[0]
+        B[(R_X + 1) * CHUNK + l] = x_start[1]
+        B[(R_X + 2) * CHUNK + l] = x_start[2]
         for q in range(18):
-            B[(R_S + q) * LANES + l] = 0.0
-        B[R_J * LANES + l] = 0.0
-        B[(R_J + 1) * LANES + l] = 0.0
+            B[(R_S + q) * CHUNK + l] = 0.0
+        B[R_J * CHUNK + l] = 0.0
+        B[(R_J + 1) * CHUNK + l] = 0.0
     for k in range(n):
         u = u_win[k]
         m0 = x_meas[k, 0]
         m1 = x_meas[k, 1]
         m2 = x_meas[k, 2]
         w = wq[k + 1]
-        for l in range(LANES):
-            p1 = B[0 * LANES + l]; p2 = B[1 * LANES + l]; p3 = B[2 * LANES + l]
-            p4 = B[3 * LANES + l]; p5 = B[4 * LANES + l]; p6 = B[5 * LANES + l]
-            x0 = B[6 * LANES + l]; x1 = B[7 * LANES + l]; x2 = B[8 * LANES + l]
-            s00 = B[9 * LANES + l]; s01 = B[10 * LANES + l]; s02 = B[11 * LANES + l]
-            s10 = B[12 * LANES + l]; s11 = B[13 * LANES + l]; s12 = B[14 * LANES + l]
-            s20 = B[15 * LANES + l]; s21 = B[16 * LANES + l]; s22 = B[17 * LANES + l]
-            s30 = B[18 * LANES + l]; s31 = B[19 * LANES + l]; s32 = B[20 * LANES + l]
-            s40 = B[21 * LANES + l]; s41 = B[22 * LANES + l]; s42 = B[23 * LANES + l]
-            s50 = B[24 * LANES + l]; s51 = B[25 * LANES + l]; s52 = B[26 * LANES + l]
+        for l in range(nc):
+            p1 = B[0 * CHUNK + l]; p2 = B[1 * CHUNK + l]; p3 = B[2 * CHUNK + l]
+            p4 = B[3 * CHUNK + l]; p5 = B[4 * CHUNK + l]; p6 = B[5 * CHUNK + l]
+            x0 = B[6 * CHUNK + l]; x1 = B[7 * CHUNK + l]; x2 = B[8 * CHUNK + l]
+            s00 = B[9 * CHUNK + l]; s01 = B[10 * CHUNK + l]; s02 = B[11 * CHUNK + l]
+            s10 = B[12 * CHUNK + l]; s11 = B[13 * CHUNK + l]; s12 = B[14 * CHUNK + l]
+            s20 = B[15 * CHUNK + l]; s21 = B[16 * CHUNK + l]; s22 = B[17 * CHUNK + l]
+            s30 = B[18 * CHUNK + l]; s31 = B[19 * CHUNK + l]; s32 = B[20 * CHUNK + l]
+            s40 = B[21 * CHUNK + l]; s41 = B[22 * CHUNK + l]; s42 = B[23 * CHUNK + l]
+            s50 = B[24 * CHUNK + l]; s51 = B[25 * CHUNK + l]; s52 = B[26 * CHUNK + l]
             nx0 = x0 + dt * x1
             nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
             nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
@@ -505,37 +529,155 @@ def window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt):
             e0 = m0 - nx0
             e1 = m1 - nx1
             e2 = m2 - nx2
-            J1 = B[27 * LANES + l] + w * (e0 * e0 + e1 * e1 + e2 * e2)
+            J1 = B[27 * CHUNK + l] + w * (e0 * e0 + e1 * e1 + e2 * e2)
             g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)
             g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
             g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
             g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
             g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
             g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
-            J2 = B[28 * LANES + l] + w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
-            B[6 * LANES + l] = nx0; B[7 * LANES + l] = nx1; B[8 * LANES + l] = nx2
-            B[9 * LANES + l] = s00; B[10 * LANES + l] = s01; B[11 * LANES + l] = s02
-            B[12 * LANES + l] = s10; B[13 * LANES + l] = s11; B[14 * LANES + l] = s12
-            B[15 * LANES + l] = s20; B[16 * LANES + l] = s21; B[17 * LANES + l] = s22
-            B[18 * LANES + l] = s30; B[19 * LANES + l] = s31; B[20 * LANES + l] = s32
-            B[21 * LANES + l] = s40; B[22 * LANES + l] = s41; B[23 * LANES + l] = s42
-            B[24 * LANES + l] = s50; B[25 * LANES + l] = s51; B[26 * LANES + l] = s52
-            B[27 * LANES + l] = J1; B[28 * LANES + l] = J2
+            J2 = B[28 * CHUNK + l] + w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
+            B[6 * CHUNK + l] = nx0; B[7 * CHUNK + l] = nx1; B[8 * CHUNK + l] = nx2
+            B[9 * CHUNK + l] = s00; B[10 * CHUNK + l] = s01; B[11 * CHUNK + l] = s02
+            B[12 * CHUNK + l] = s10; B[13 * CHUNK + l] = s11; B[14 * CHUNK + l] = s12
+            B[15 * CHUNK + l] = s20; B[16 * CHUNK + l] = s21; B[17 * CHUNK + l] = s22
+            B[18 * CHUNK + l] = s30; B[19 * CHUNK + l] = s31; B[20 * CHUNK + l] = s32
+            B[21 * CHUNK + l] = s40; B[22 * CHUNK + l] = s41; B[23 * CHUNK + l] = s42
+            B[24 * CHUNK + l] = s50; B[25 * CHUNK + l] = s51; B[26 * CHUNK + l] = s52
+            B[27 * CHUNK + l] = J1; B[28 * CHUNK + l] = J2
 
 @njit(**_JIT)
-def window_objectives_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, J):
-    """J[:n_rows] (2 columns) of the candidates P[:n_rows] (6), LANES at a time in the block
-    buffer B (SIMD_BUFFER,); the last block is padded with copies of the last row."""
+def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, alpha, kp, kd, w_ref, sign, acc_mode,
+                             dt, lower, upper, u_min, u_max, viol_measure, scale, u_over_window, xw, x2pw, ptw):
+    """G (rows C_G..) and the violation (row C_V) of the nc (<= CHUNK) candidates of the chunk
+    B whose p_bar and J1/J2 are in rows R_P.. and R_J..; the other arguments are
+    :func:`evaluate_window_into`'s.
+
+    Each candidate gets the candidate loop's operations in its order (control_u's expression, the
+    NaN rules of control_range, the pairwise sum of the 14 magnitude terms), written as selects
+    instead of branches so that the loops over the chunk vectorise: what a branch skips in the
+    candidate loop is computed here and discarded, which changes no float that is kept."""
+    inf = np.inf
+    pp0 = p_prev[0]; pp1 = p_prev[1]; pp2 = p_prev[2]; pp3 = p_prev[3]; pp4 = p_prev[4]; pp5 = p_prev[5]
+    for la in range(nc):
+        a1 = B[(R_P + 0) * CHUNK + la]; a2 = B[(R_P + 1) * CHUNK + la]; a3 = B[(R_P + 2) * CHUNK + la]
+        a4 = B[(R_P + 3) * CHUNK + la]; a5 = B[(R_P + 4) * CHUNK + la]; a6 = B[(R_P + 5) * CHUNK + la]
+        if use_pprev:
+            a1 = eq28_filter(alpha, a1, pp0)
+            a2 = eq28_filter(alpha, a2, pp1)
+            a3 = eq28_filter(alpha, a3, pp2)
+            a4 = eq28_filter(alpha, a4, pp3)
+            a5 = eq28_filter(alpha, a5, pp4)
+            a6 = eq28_filter(alpha, a6, pp5)
+        B[(C_Q + 0) * CHUNK + la] = a1; B[(C_Q + 1) * CHUNK + la] = a2; B[(C_Q + 2) * CHUNK + la] = a3
+        B[(C_Q + 3) * CHUNK + la] = a4; B[(C_Q + 4) * CHUNK + la] = a5; B[(C_Q + 5) * CHUNK + la] = a6
+    xs1 = xc[1]
+    xs2 = xc[2]
+    model = acc_mode == ACC_MODEL
+    acc_c = 0.0
+    if not model:
+        acc_c = window_acceleration(acc_mode, xs1, xs2, x2_prev, p_true_c, dt)
+    for lb in range(nc):
+        b1 = B[(C_Q + 0) * CHUNK + lb]; b2 = B[(C_Q + 1) * CHUNK + lb]; b3 = B[(C_Q + 2) * CHUNK + lb]
+        b4 = B[(C_Q + 3) * CHUNK + lb]; b5 = B[(C_Q + 4) * CHUNK + lb]; b6 = B[(C_Q + 5) * CHUNK + lb]
+        acc_b = -b1 * xs1 + b2 * xs2 - b6 if model else acc_c
+        u_b = control_with(b1, b2, b3, b4, b5, b6, xs1, xs2, acc_b, kp, kd, w_ref, sign)
+        B[C_LO * CHUNK + lb] = u_b
+        B[C_HI * CHUNK + lb] = u_b
+    if u_over_window:
+        for jw in range(xw.shape[0]):
+            ws1 = xw[jw, 1]
+            ws2 = xw[jw, 2]
+            acc_w = 0.0
+            if not model:
+                acc_w = window_acceleration(acc_mode, ws1, ws2, x2pw[jw], ptw[jw], dt)
+            for lc in range(nc):
+                c1 = B[(C_Q + 0) * CHUNK + lc]; c2 = B[(C_Q + 1) * CHUNK + lc]
+                c3 = B[(C_Q + 2) * CHUNK + lc]; c4 = B[(C_Q + 3) * CHUNK + lc]
+                c5 = B[(C_Q + 4) * CHUNK + lc]; c6 = B[(C_Q + 5) * CHUNK + lc]
+                acc_cl = -c1 * ws1 + c2 * ws2 - c6 if model else acc_w
+                u_c = control_with(c1, c2, c3, c4, c5, c6, ws1, ws2, acc_cl, kp, kd, w_ref, sign)
+                lo_c = B[C_LO * CHUNK + lc]
+                hi_c = B[C_HI * CHUNK + lc]
+                # the candidate loop's rule: a non-finite sample control makes both NaN, else
+                # np.minimum / np.maximum, which keep a NaN already there
+                finite_c = abs(u_c) < inf
+                keep_lo = (lo_c != lo_c) | (lo_c < u_c)
+                keep_hi = (hi_c != hi_c) | (hi_c > u_c)
+                B[C_LO * CHUNK + lc] = (lo_c if keep_lo else u_c) if finite_c else np.nan
+                B[C_HI * CHUNK + lc] = (hi_c if keep_hi else u_c) if finite_c else np.nan
+    s0 = scale[0]; s1 = scale[1]; s2 = scale[2]; s3 = scale[3]; s4 = scale[4]; s5 = scale[5]; s6 = scale[6]
+    s7 = scale[7]; s8 = scale[8]; s9 = scale[9]; s10 = scale[10]; s11 = scale[11]; s12 = scale[12]
+    s13 = scale[13]
+    lo0 = lower[0]; lo1 = lower[1]; lo2 = lower[2]; lo3 = lower[3]; lo4 = lower[4]; lo5 = lower[5]
+    up0 = upper[0]; up1 = upper[1]; up2 = upper[2]; up3 = upper[3]; up4 = upper[4]; up5 = upper[5]
+    count = viol_measure == VM_COUNT
+    for l in range(nc):
+        p1 = B[(R_P + 0) * CHUNK + l]; p2 = B[(R_P + 1) * CHUNK + l]; p3 = B[(R_P + 2) * CHUNK + l]
+        p4 = B[(R_P + 3) * CHUNK + l]; p5 = B[(R_P + 4) * CHUNK + l]; p6 = B[(R_P + 5) * CHUNK + l]
+        g0 = B[C_HI * CHUNK + l] - u_max
+        g1 = u_min - B[C_LO * CHUNK + l]
+        g2 = p1 - up0; g3 = p2 - up1; g4 = p3 - up2; g5 = p4 - up3; g6 = p5 - up4; g7 = p6 - up5
+        g8 = lo0 - p1; g9 = lo1 - p2; g10 = lo2 - p3; g11 = lo3 - p4; g12 = lo4 - p5; g13 = lo5 - p6
+        B[(C_G + 0) * CHUNK + l] = g0; B[(C_G + 1) * CHUNK + l] = g1
+        B[(C_G + 2) * CHUNK + l] = g2; B[(C_G + 3) * CHUNK + l] = g3; B[(C_G + 4) * CHUNK + l] = g4
+        B[(C_G + 5) * CHUNK + l] = g5; B[(C_G + 6) * CHUNK + l] = g6; B[(C_G + 7) * CHUNK + l] = g7
+        B[(C_G + 8) * CHUNK + l] = g8; B[(C_G + 9) * CHUNK + l] = g9; B[(C_G + 10) * CHUNK + l] = g10
+        B[(C_G + 11) * CHUNK + l] = g11; B[(C_G + 12) * CHUNK + l] = g12; B[(C_G + 13) * CHUNK + l] = g13
+        # core.problem.violation: a non-finite J or G is maximally infeasible
+        ok = (abs(B[R_J * CHUNK + l]) < inf) & (abs(B[(R_J + 1) * CHUNK + l]) < inf)
+        ok = ok & (abs(g0) < inf) & (abs(g1) < inf) & (abs(g2) < inf) & (abs(g3) < inf) & (abs(g4) < inf)
+        ok = ok & (abs(g5) < inf) & (abs(g6) < inf) & (abs(g7) < inf) & (abs(g8) < inf) & (abs(g9) < inf)
+        ok = ok & (abs(g10) < inf) & (abs(g11) < inf) & (abs(g12) < inf) & (abs(g13) < inf)
+        if count:
+            # small integers: the order of the additions cannot change the sum
+            any3 = (g2 > 0.0) | (g3 > 0.0) | (g4 > 0.0) | (g5 > 0.0) | (g6 > 0.0) | (g7 > 0.0)
+            any4 = (g8 > 0.0) | (g9 > 0.0) | (g10 > 0.0) | (g11 > 0.0) | (g12 > 0.0) | (g13 > 0.0)
+            v = ((1.0 if g0 > 0.0 else 0.0) + (1.0 if g1 > 0.0 else 0.0)) + ((1.0 if any3 else 0.0)
+                                                                         + (1.0 if any4 else 0.0))
+            B[C_V * CHUNK + l] = v if ok else 4.0
+        else:
+            # numpy's pairwise sum of the 14 terms, as in the candidate loop
+            t0 = max(g0, 0.0) / s0; t1 = max(g1, 0.0) / s1; t2 = max(g2, 0.0) / s2; t3 = max(g3, 0.0) / s3
+            t4 = max(g4, 0.0) / s4; t5 = max(g5, 0.0) / s5; t6 = max(g6, 0.0) / s6; t7 = max(g7, 0.0) / s7
+            t8 = max(g8, 0.0) / s8; t9 = max(g9, 0.0) / s9; t10 = max(g10, 0.0) / s10
+            t11 = max(g11, 0.0) / s11; t12 = max(g12, 0.0) / s12; t13 = max(g13, 0.0) / s13
+            v = ((t0 + t1) + (t2 + t3)) + ((t4 + t5) + (t6 + t7))
+            v += t8
+            v += t9
+            v += t10
+            v += t11
+            v += t12
+            v += t13
+            B[C_V * CHUNK + l] = v if ok else inf
+
+
+@njit(**_JIT)
+def evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
+                         use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
+                         viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas):
+    """:func:`evaluate_window_into` (same arguments and outputs) in the buffer B (SIMD_BUFFER,),
+    CHUNK candidates at a time: J1/J2 by :func:`window_objectives_chunk`, then G and the
+    violation by :func:`window_constraints_chunk`."""
     n = u_win.shape[0]
-    for r0 in range(0, n_rows, LANES):
-        for l in range(LANES):
-            r = min(r0 + l, n_rows - 1)
+    for c0 in range(0, n_rows, CHUNK):
+        nc = min(CHUNK, n_rows - c0)
+        for i in range(nc):
             for j in range(6):
-                B[j * LANES + l] = P[r, j]
-        window_objectives_block(B, n, x_start, u_win, x_meas, wq, dt)
-        for l in range(min(LANES, n_rows - r0)):
-            J[r0 + l, 0] = B[27 * LANES + l]
-            J[r0 + l, 1] = B[28 * LANES + l]
+                B[(R_P + j) * CHUNK + i] = P[c0 + i, j]
+        window_objectives_chunk(B, nc, n, x_start, u_win, x_meas, wq, dt)
+        window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, alpha, kp, kd, w_ref, sign,
+                                 acc_mode, dt, lower, upper, u_min, u_max, viol_measure, scale, u_over_window,
+                                 xw, x2pw, ptw)
+        for i in range(nc):
+            r = c0 + i
+            J[r, 0] = B[R_J * CHUNK + i]
+            J[r, 1] = B[(R_J + 1) * CHUNK + i]
+            for c in range(N_CON):
+                G[r, c] = B[(C_G + c) * CHUNK + i]
+            v = B[C_V * CHUNK + i]
+            viol[r] = v
+            feas[r] = v == 0.0
 
 
 @njit(**_JIT)
@@ -560,16 +702,18 @@ def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
     reference's einsum uses its own SIMD order: J1/J2 agree to ~1e-15 relative, not bit for bit.
     The k = 0 sample is skipped: e_bar(t_m) = 0 and s(t_m) = 0, so its term is exactly zero.
 
-    B: the SIMD buffer. Empty (size 0): J1/J2 candidate by candidate, as above (today's engine,
-    the baseline). Of size SIMD_BUFFER: J1/J2 of all rows first by :func:`window_objectives_simd`,
-    the same operations in the same order per candidate, so the same floats
-    (tests/experiments/test_dc_simd.py); the constraints and the violation are the same code.
+    B: the SIMD buffer. Empty (size 0): candidate by candidate, the loop below (today's engine,
+    the baseline). Of size SIMD_BUFFER: CHUNK candidates in lockstep, objectives, constraints and
+    violation (:func:`evaluate_window_simd`), the same operations in the same order per
+    candidate, so the same floats (tests/experiments/test_dc_simd.py).
     """
+    if B.shape[0] > 0:
+        evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
+                             use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
+                             viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas)
+        return
     n = u_win.shape[0]
     t = np.empty(N_CON)  # magnitude terms, reused across rows
-    simd = B.shape[0] > 0
-    if simd:
-        window_objectives_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, J)
     for r in range(n_rows):
         p1 = P[r, 0]
         p2 = P[r, 1]
@@ -577,76 +721,73 @@ def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
         p4 = P[r, 3]
         p5 = P[r, 4]
         p6 = P[r, 5]
-        if simd:
-            J1 = J[r, 0]
-        else:
-            # estimated model x_bar and sensitivities s^i_j (DC eqs. 7-12), zero initial conditions
-            x0 = x_start[0]
-            x1 = x_start[1]
-            x2 = x_start[2]
-            s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
-            s30 = s31 = s32 = s40 = s41 = s42 = s50 = s51 = s52 = 0.0
-            J1 = 0.0
-            J2 = 0.0
-            for k in range(n):
-                u = u_win[k]
-                nx0 = x0 + dt * x1
-                nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
-                nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
-                # ds = A s + df/dp; the extra df/dp terms are added after, as the reference does
-                d00 = s01
-                d01 = -p1 * s01 + p2 * s02 - x1        # DC eq. 7
-                d02 = -p3 * s01 - p4 * s02
-                d10 = s11
-                d11 = -p1 * s11 + p2 * s12 + x2        # DC eq. 8
-                d12 = -p3 * s11 - p4 * s12
-                d20 = s21
-                d21 = -p1 * s21 + p2 * s22
-                d22 = -p3 * s21 - p4 * s22 - x1        # DC eq. 9
-                d30 = s31
-                d31 = -p1 * s31 + p2 * s32
-                d32 = -p3 * s31 - p4 * s32 - x2        # DC eq. 10
-                d40 = s41
-                d41 = -p1 * s41 + p2 * s42
-                d42 = -p3 * s41 - p4 * s42 + u         # DC eq. 11
-                d50 = s51
-                d51 = -p1 * s51 + p2 * s52 - 1.0       # DC eq. 12
-                d52 = -p3 * s51 - p4 * s52
-                s00 = s00 + dt * d00
-                s01 = s01 + dt * d01
-                s02 = s02 + dt * d02
-                s10 = s10 + dt * d10
-                s11 = s11 + dt * d11
-                s12 = s12 + dt * d12
-                s20 = s20 + dt * d20
-                s21 = s21 + dt * d21
-                s22 = s22 + dt * d22
-                s30 = s30 + dt * d30
-                s31 = s31 + dt * d31
-                s32 = s32 + dt * d32
-                s40 = s40 + dt * d40
-                s41 = s41 + dt * d41
-                s42 = s42 + dt * d42
-                s50 = s50 + dt * d50
-                s51 = s51 + dt * d51
-                s52 = s52 + dt * d52
-                x0 = nx0
-                x1 = nx1
-                x2 = nx2
-                e0 = x_meas[k, 0] - x0
-                e1 = x_meas[k, 1] - x1
-                e2 = x_meas[k, 2] - x2
-                w = wq[k + 1]
-                J1 += w * (e0 * e0 + e1 * e1 + e2 * e2)
-                g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)   # DC eq. 4
-                g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
-                g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
-                g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
-                g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
-                g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
-                J2 += w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
-            J[r, 0] = J1
-            J[r, 1] = J2
+        # estimated model x_bar and sensitivities s^i_j (DC eqs. 7-12), zero initial conditions
+        x0 = x_start[0]
+        x1 = x_start[1]
+        x2 = x_start[2]
+        s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
+        s30 = s31 = s32 = s40 = s41 = s42 = s50 = s51 = s52 = 0.0
+        J1 = 0.0
+        J2 = 0.0
+        for k in range(n):
+            u = u_win[k]
+            nx0 = x0 + dt * x1
+            nx1 = x1 + dt * (-p1 * x1 + p2 * x2 - p6)
+            nx2 = x2 + dt * (-p3 * x1 - p4 * x2 + p5 * u)
+            # ds = A s + df/dp; the extra df/dp terms are added after, as the reference does
+            d00 = s01
+            d01 = -p1 * s01 + p2 * s02 - x1        # DC eq. 7
+            d02 = -p3 * s01 - p4 * s02
+            d10 = s11
+            d11 = -p1 * s11 + p2 * s12 + x2        # DC eq. 8
+            d12 = -p3 * s11 - p4 * s12
+            d20 = s21
+            d21 = -p1 * s21 + p2 * s22
+            d22 = -p3 * s21 - p4 * s22 - x1        # DC eq. 9
+            d30 = s31
+            d31 = -p1 * s31 + p2 * s32
+            d32 = -p3 * s31 - p4 * s32 - x2        # DC eq. 10
+            d40 = s41
+            d41 = -p1 * s41 + p2 * s42
+            d42 = -p3 * s41 - p4 * s42 + u         # DC eq. 11
+            d50 = s51
+            d51 = -p1 * s51 + p2 * s52 - 1.0       # DC eq. 12
+            d52 = -p3 * s51 - p4 * s52
+            s00 = s00 + dt * d00
+            s01 = s01 + dt * d01
+            s02 = s02 + dt * d02
+            s10 = s10 + dt * d10
+            s11 = s11 + dt * d11
+            s12 = s12 + dt * d12
+            s20 = s20 + dt * d20
+            s21 = s21 + dt * d21
+            s22 = s22 + dt * d22
+            s30 = s30 + dt * d30
+            s31 = s31 + dt * d31
+            s32 = s32 + dt * d32
+            s40 = s40 + dt * d40
+            s41 = s41 + dt * d41
+            s42 = s42 + dt * d42
+            s50 = s50 + dt * d50
+            s51 = s51 + dt * d51
+            s52 = s52 + dt * d52
+            x0 = nx0
+            x1 = nx1
+            x2 = nx2
+            e0 = x_meas[k, 0] - x0
+            e1 = x_meas[k, 1] - x1
+            e2 = x_meas[k, 2] - x2
+            w = wq[k + 1]
+            J1 += w * (e0 * e0 + e1 * e1 + e2 * e2)
+            g0 = -2.0 * (s00 * e0 + s01 * e1 + s02 * e2)   # DC eq. 4
+            g1 = -2.0 * (s10 * e0 + s11 * e1 + s12 * e2)
+            g2 = -2.0 * (s20 * e0 + s21 * e1 + s22 * e2)
+            g3 = -2.0 * (s30 * e0 + s31 * e1 + s32 * e2)
+            g4 = -2.0 * (s40 * e0 + s41 * e1 + s42 * e2)
+            g5 = -2.0 * (s50 * e0 + s51 * e1 + s52 * e2)
+            J2 += w * (g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4 + g5 * g5)
+        J[r, 0] = J1
+        J[r, 1] = J2
         # g1/g2: the control this candidate would produce (DC eq. 2), after the DC eq. 28 filter
         if use_pprev:
             q1 = eq28_filter(alpha, p1, p_prev[0])
@@ -1154,18 +1295,18 @@ def choose(J, viol, feas, n, rule, w1, w2, eta, powfn=0):
 @njit(**_JIT)
 def child_survives(rng, pJ, pv, pf, cJ, cv, cf, tie_rule, survival, take):
     """take (NP,) bool: the child replaces its parent (Algorithm 2). One coin per pair is always
-    drawn, before any comparison, as in the reference."""
+    drawn, in pair order, whatever the comparisons give, as in the reference."""
     n_pop = pJ.shape[0]
-    coin = np.empty(n_pop, np.bool_)
     for i in range(n_pop):
-        coin[i] = draw_double(rng) <= 0.5
-    for i in range(n_pop):
+        # the comparisons draw nothing, so drawing pair i's coin here gives the reference's
+        # stream (all NP coins first) without an array for them
+        coin = draw_double(rng) <= 0.5
         if pf[i] and cf[i]:
             if survival == SURV_PARETO:
                 c_dom = dominates2(cJ[i, 0], cJ[i, 1], pJ[i, 0], pJ[i, 1])
                 p_dom = dominates2(pJ[i, 0], pJ[i, 1], cJ[i, 0], cJ[i, 1])
                 if tie_rule == TIE_COIN:
-                    tt = coin[i]
+                    tt = coin
                 elif tie_rule == TIE_PARENT:
                     tt = False
                 else:
@@ -1182,11 +1323,15 @@ def child_survives(rng, pJ, pv, pf, cJ, cv, cf, tie_rule, survival, take):
 @njit(**_JIT)
 def merge(take, X, J, G, viol, feas, cX, cJ, cG, cv, cf):
     """Parent arrays (NP, .) become the next generation: child rows where ``take``."""
+    # element by element: a row slice assignment costs more than copying its 22 floats
     for i in range(X.shape[0]):
         if take[i]:
-            X[i] = cX[i]
-            J[i] = cJ[i]
-            G[i] = cG[i]
+            for j in range(X.shape[1]):
+                X[i, j] = cX[i, j]
+            J[i, 0] = cJ[i, 0]
+            J[i, 1] = cJ[i, 1]
+            for c in range(G.shape[1]):
+                G[i, c] = cG[i, c]
             viol[i] = cv[i]
             feas[i] = cf[i]
 
@@ -1201,7 +1346,15 @@ def rows_equal(A, i, B, j):
 
 @njit(**_JIT)
 def archive_update(aX, aJ, na, X, J, feas, n):
-    """Feasible non-dominated members of archive[:na] U feasible rows of X[:n], deduplicated.
+    """Feasible non-dominated members of archive[:na] U feasible rows of X[:n], deduplicated
+    (:func:`archive_insert` of every feasible row)."""
+    return archive_insert(aX, aJ, na, X, J, feas, feas, n)
+
+
+@njit(**_JIT)
+def archive_insert(aX, aJ, na, X, J, feas, sel, n):
+    """Feasible non-dominated members of archive[:na] U the feasible rows of X[:n] where sel
+    (n,) is True, deduplicated (``update_archive`` of the archive and those rows).
 
     aX (cap, 6), aJ (cap, 2): the archive (its members are feasible, mutually non-dominated and
     distinct, which every archive this loop produces is). Returns (aX, aJ, na), reallocated when
@@ -1216,7 +1369,7 @@ def archive_update(aX, aJ, na, X, J, feas, n):
     cand = np.empty(n, np.int64)
     nc = 0
     for r in range(n):
-        if not feas[r]:
+        if not (feas[r] and sel[r]):
             continue
         dup = False
         for q in range(na0):
@@ -1942,6 +2095,12 @@ def window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_pprev, alpha, k
 @njit(inline="always", **_JIT)
 def evaluate_rows(W, P, n_rows, J, G, viol, feas):
     """``evaluate_population(problem, P[:n_rows])``: :func:`evaluate_window` on the window W."""
+    if W[26].shape[0] > 0:
+        # straight to the lockstep code: one call with 34 arguments less per evaluation
+        evaluate_window_simd(W[26], P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10],
+                             W[11], W[12], W[13], W[14], W[15], W[16], W[17], W[18], W[19], W[20], W[21], W[22],
+                             W[23], W[24], W[25], J, G, viol, feas)
+        return
     evaluate_window_into(W[26], P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10],
                          W[11], W[12], W[13], W[14], W[15], W[16], W[17], W[18], W[19], W[20], W[21], W[22],
                          W[23], W[24], W[25], J, G, viol, feas)
@@ -2137,28 +2296,41 @@ def _optimiser_workspace(NP, opt):
     return impl
 
 
-def optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn):
+def optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn):
     """The optimiser's generations on the window W from the evaluated pop, the memory aX[:na],
     aJ[:na] updated after each (Algorithm 1 line 25); -> (aX, aJ, na, evaluations). Chosen when
     compiling, by the type of opt: the DE settings tuple (``mde.mde_optimise``) or the NSGA-II /
-    PSO settings array (:func:`moo_generations`, powers by numpy's loop powfn)."""
+    PSO settings array (:func:`moo_generations`, powers by numpy's loop powfn).
+
+    changed_only (MDE): after a generation, only the rows that the merge replaced are offered to
+    the memory. The same memory, in the same order, whenever every member's J is its J on this
+    window (the memory re-evaluated, ``memory.reevaluate``): a row kept from the generation
+    before was offered then, and whatever became of it (a duplicate, dominated, inserted and
+    kept, or removed by a member that dominates it) makes it a duplicate of a member or
+    dominated now, by transitivity of dominance; a row equal to it has its J and shares its fate.
+    Without the re-evaluation a member's J can be stale and its X equal to a row's whose J
+    differs, so every row is offered (the caller passes False)."""
 
 
 @overload(optimise_window, inline="always")
-def _optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn):
+def _optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn):
     if isinstance(opt, types.Array):
-        return lambda rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn: moo_generations(
+        return lambda rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn: moo_generations(
             rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn)
 
     # MDE's loop stays in the caller (inlined): every extra level of calls above evaluate_window
     # makes numba optimise that code once more on a cold cache
-    def impl(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn):
+    def impl(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn):
         X, J, G, viol, feas = pop
         NP = X.shape[0]
+        take = ws[1][3]   # the rows the generation's merge replaced
         for _g in range(opt[0]):
             mde_generation(rng, W, pop, ws[0], ws[1], opt)
             if memory_on:
-                aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
+                if changed_only:
+                    aX, aJ, na = archive_insert(aX, aJ, na, X, J, feas, take, NP)
+                else:
+                    aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
         return aX, aJ, na, opt[0] * NP
     return impl
 
@@ -2178,7 +2350,7 @@ def solve_window(rng, W, pop, ws, aX, aJ, na, have_memory, previous, span, onlin
     evaluations, n_start: the memory size the window started from, after re-evaluation, or
     the front's size without the memory).
     """
-    NP, memory_on, reevaluate, n_seed_max, rule, set_archive, w1, w2, eta, cap = online
+    NP, memory_on, reevaluate, n_seed_max, rule, set_archive, w1, w2, eta, cap, changed_only = online
     X, J, G, viol, feas = pop
     fmask = np.empty(NP, np.bool_)
     n_eval = 0
@@ -2195,7 +2367,7 @@ def solve_window(rng, W, pop, ws, aX, aJ, na, have_memory, previous, span, onlin
             na = 0
         aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
         have_memory = True
-    aX, aJ, na, n_gen = optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, opt, powfn)
+    aX, aJ, na, n_gen = optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt, powfn)
     n_eval += n_gen
     if memory_on:
         na = cap_memory(aX, aJ, na, cap, w1, w2, eta, powfn)
@@ -2214,7 +2386,7 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     (N_IOPT,), fopt (N_FOPT,): option codes (see the I_* / F_* indices). x0 (3,) x(0); z (n+1, 3)
     standard normals of the noise stream, drawn by the caller in the reference's order; noise_std
     (3,); p_true (n+1, 6) true p(t_k) of Table 1; lower/upper (6,) p_MIN/p_MAX; wq (nw+1,)
-    quadrature weights; scale (14,) magnitude divisors; simd: J1/J2 in lockstep.
+    quadrature weights; scale (14,) magnitude divisors; simd: the population evaluated in lockstep.
 
     Returns x, y (n+1, 3), u (n+1,), p_applied, p_raw (n+1, 6), win (5, n - nw) rows J1, J2,
     n_front, n_feasible, chosen_feasible, front_X (m, 6), front_J (m, 2), n_eval, diverged, and
@@ -2234,7 +2406,7 @@ def run_closed_loop_moo(st, iopt, fopt, mopt, x0, z, noise_std, p_true, lower, u
     st: the run's optimiser stream as a PCG64 state array (``pcg_state``); mopt (N_MOPT,): the
     algorithm's settings (``dc_motor_fast.encode_moo_options``); powfn: numpy's power loop
     (``numpy_power_loop``), for SBX, the polynomial mutation and L_p. The other arguments and the
-    returned tuple are :func:`run_closed_loop`'s (the DE slots of iopt/fopt are unused); J1/J2 are
+    returned tuple are :func:`run_closed_loop`'s (the DE slots of iopt/fopt are unused); the population is
     evaluated in lockstep.
     """
     return closed_loop(st, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, True, mopt, powfn)
@@ -2272,8 +2444,9 @@ def closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, sca
     eta = fopt[F_ETA]
     alpha = fopt[F_ALPHA]
     diverge_abs = fopt[F_DIVERGE]
+    # the baseline engine (simd False) keeps offering every row to the memory
     online = (NP, memory_on, iopt[I_REEVAL] != 0, iopt[I_NSEEDMAX], iopt[I_RULE], iopt[I_SET] == SET_ARCHIVE,
-              w1, w2, eta, iopt[I_CAP])
+              w1, w2, eta, iopt[I_CAP], simd and iopt[I_REEVAL] != 0)
     nds_at_start = iopt[I_NDSCOUNT] == NDSCOUNT_START
 
     x = np.full((n + 1, 3), np.nan)
