@@ -326,6 +326,10 @@ def save(fig: plt.Figure, out_dir: Path, name: str) -> list[Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / f"{name}.png", out_dir / f"{name}.pdf"]
+    # tight_layout leaves a placeholder layout engine behind, and savefig draws the whole figure
+    # once more before each save while a figure has one; the layout is already fixed, so drop it
+    # (same bytes, two draws fewer per figure)
+    fig.set_layout_engine(None)
     fig.savefig(paths[0], dpi=120)
     fig.savefig(paths[1], metadata=PDF_METADATA)
     plt.close(fig)
