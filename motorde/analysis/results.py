@@ -82,7 +82,9 @@ class ArrayCache:
                 with np.load(src) as z:
                     for n in z.files:
                         prefix, _, key = n.rpartition("/")
-                        self.stored.setdefault(prefix, {}).setdefault(key, z[n])
+                        arrays = self.stored.setdefault(prefix, {})
+                        if key not in arrays:  # a later source's copy would be dropped: do not inflate it
+                            arrays[key] = z[n]
             except (OSError, ValueError, EOFError):
                 continue
         self.used: dict[str, np.ndarray] = {}
@@ -134,6 +136,7 @@ class Experiment:
     source: str = "runs.csv"
     config_source: str = ""      # resolved_config.yaml, or the shipped config whose config_hash matches
     cache: "ArrayCache | None" = None  # the report's figure cache, set by build_report
+    _selected: tuple | None = field(default=None, repr=False, compare=False)  # (runs, {(alg, var): rows})
 
     @property
     def is_sweep_point(self) -> bool:
@@ -169,10 +172,19 @@ class Experiment:
         return float(ct.get("u_min", np.nan)), float(ct.get("u_max", np.nan))
 
     def select(self, algorithm: str, variant: str | None = None) -> pd.DataFrame:
-        df = self.runs[self.runs["algorithm"] == algorithm]
-        if variant is not None:
-            df = df[df["variant"] == variant]
-        return df
+        """The rows of one algorithm (and variant). Shared between calls: read it, do not modify it.
+
+        One report asks for the same groups several hundred times (tables, tests, claims,
+        figures; ~1 ms each); they are kept per ``runs`` frame, so replacing ``runs`` (as the
+        reading study's seed cut does) starts afresh and nothing outlives this object."""
+        if self._selected is None or self._selected[0] is not self.runs:
+            self._selected = (self.runs, {})
+        memo = self._selected[1]
+        key = (algorithm, variant)
+        if key not in memo:
+            df = self.runs[self.runs["algorithm"] == algorithm]
+            memo[key] = df[df["variant"] == variant] if variant is not None else df
+        return memo[key]
 
     def configured(self) -> list[tuple[str, str]]:
         """(algorithm, variant) pairs of the resolved config, else those present in runs."""
