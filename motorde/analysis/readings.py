@@ -111,14 +111,15 @@ def fidelity_parts(summaries: dict, claim_rows: list[dict]) -> dict[str, float]:
 
 
 def score_point(results_dir: Path, scratch: Path | None = None, seeds: dict[str, int] | None = None,
-                cvt_cache: dict | None = None) -> dict:
+                cvt_cache: dict | None = None, summaries_out: dict | None = None) -> dict:
     """Verdicts, claim statistics and fidelity parts of the results folder of one reading.
 
     ``seeds``: {experiment: n} scores only runs 0..n-1 of each experiment (a run folder shared
     with a point run at more seeds holds more; the score must not depend on what else ran).
     ``scratch``: where the CVT report may write its tables (only when CVT runs are present; a
     temporary folder when None). ``cvt_cache``: CVT verdicts by run folder, shared between the
-    points of a study (most points share the default reading's CVT runs).
+    points of a study (most points share the default reading's CVT runs). ``summaries_out``, when
+    given, receives the Tables 2-5 summaries {(experiment, algorithm, variant): Summary} scored.
     """
     from motorde.analysis.dc_tables import comparisons, performance_tables
     from motorde.analysis.results import load_results
@@ -133,6 +134,8 @@ def score_point(results_dir: Path, scratch: Path | None = None, seeds: dict[str,
             exp.config = {**exp.config, "seeds": n}
     experiments = {k: v for k, v in everything.items() if v.family == "dc_motor"}
     _, summaries = performance_tables(experiments)
+    if summaries_out is not None:
+        summaries_out.update(summaries)
     comps = comparisons(experiments, n_boot=N_BOOT)
     rows = claims_mod.evaluate(experiments, summaries, comps)
     verdicts = {r["claim"]: r["verdict"] for r in rows}
@@ -404,15 +407,11 @@ def comparison_table(paper_fit: Path, default: Path) -> pd.DataFrame:
     """Tables 2-5 mean |e| per row beside the paper under the default and the fitted reading
     (``in fit``: the row was part of the fit), then the fidelity parts and the claim verdicts of
     both readings (``table`` = fidelity / claims)."""
-    fit_score, def_score = score_point(Path(paper_fit)), score_point(Path(default))
-    from motorde.analysis.dc_tables import performance_tables
-    from motorde.analysis.results import load_results
-
-    def summaries(d: Path) -> dict:
-        ex = {k: v for k, v in load_results(Path(d), []).items() if v.family == "dc_motor"}
-        return performance_tables(ex)[1]
-
-    fit_s, def_s = summaries(paper_fit), summaries(default)
+    fit_s: dict = {}
+    def_s: dict = {}
+    # the scores' own summaries: loading and summarising each folder a second time gave the same
+    fit_score = score_point(Path(paper_fit), summaries_out=fit_s)
+    def_score = score_point(Path(default), summaries_out=def_s)
     rows = []
     for tname in published.PERFORMANCE_TABLES:
         pub = published.performance_table(tname)
