@@ -126,12 +126,15 @@ class Comparison:
 
 
 def _paired(first: pd.DataFrame, second: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, list[int]]:
-    a = first.set_index("seed")["mean_abs_error"]
-    b = second.set_index("seed")["mean_abs_error"]
-    seeds = sorted(set(a.index) | set(b.index))
-    both = [s for s in seeds if s in a.index and s in b.index and not (np.isnan(a[s]) or np.isnan(b[s]))]
+    """Per-run mean |e| of the seeds both frames hold with a number, by seed; and the other seeds.
+    first, second: one row per seed (load_results keeps the last of duplicates)."""
+    # plain dicts: a Series lookup per seed cost ~0.1 s of a report (108 comparisons of 30 seeds)
+    a = dict(zip(first["seed"].tolist(), first["mean_abs_error"].to_numpy(float).tolist()))
+    b = dict(zip(second["seed"].tolist(), second["mean_abs_error"].to_numpy(float).tolist()))
+    seeds = sorted(set(a) | set(b))
+    both = [s for s in seeds if s in a and s in b and not (np.isnan(a[s]) or np.isnan(b[s]))]
     unpaired = [s for s in seeds if s not in both]
-    return a.loc[both].to_numpy(float), b.loc[both].to_numpy(float), unpaired
+    return np.array([a[s] for s in both], float), np.array([b[s] for s in both], float), unpaired
 
 
 def comparisons(experiments: dict[str, Experiment], n_boot: int = 2000) -> dict[str, list[Comparison]]:
