@@ -11,8 +11,18 @@
   10 runs moves by ~15 % between seed sets of the same implementation. That case uses 30
   seeds, where the median sits in the dense part of the distribution (docs/reproduction-exp4.md).
 * Our exact hypervolume and IGD equal pymoo's HV and IGD on the same point sets to 1e-9.
+
+pymoo's side of the NSGA-II cases costs ~5x ours (40 s of CPU, a fifth of the suite), so its
+hypervolumes are stored in data/pymoo_nsga2_hv.csv, written by this module's ``pymoo_run``
+(``python tests/optimisers/test_pymoo_crosscheck.py``). They are used only when the installed
+pymoo is the version that wrote them, and test_stored_hypervolumes_are_this_pymoos re-runs seed
+0 of each problem and requires the same numbers; with any other pymoo every case runs pymoo live.
 """
 from __future__ import annotations
+
+import csv
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -108,14 +118,36 @@ def pymoo_front(name: str, evaluations: int, seed: int, budget: dict) -> np.ndar
     return fronts[evaluations]
 
 
-def median_hv(make, name: str, evaluations: int, seeds=SEEDS) -> float:
-    ref = reference_point(name)
-    return float(np.median([hypervolume_2d(make(name, evaluations, s), ref) for s in seeds]))
+DATA = Path(__file__).resolve().parent / "data" / "pymoo_nsga2_hv.csv"
+FIELDS = ("problem", "evaluations", "seed", "hv", "pymoo")
+
+
+def _stored() -> dict[tuple[str, int, int], float]:
+    """(problem, evaluations, seed) -> pymoo's hypervolume from DATA; empty unless every row was
+    written by the installed pymoo version."""
+    if not DATA.is_file():
+        return {}
+    with DATA.open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows or any(r["pymoo"] != pymoo.__version__ for r in rows):
+        return {}
+    return {(r["problem"], int(r["evaluations"]), int(r["seed"])): float(r["hv"]) for r in rows}
+
+
+STORED = _stored()
+
+
+def pymoo_hv(name: str, evaluations: int, seed: int, budget: dict) -> float:
+    stored = STORED.get((name, evaluations, seed))
+    if stored is not None:
+        return stored
+    return hypervolume_2d(pymoo_front(name, evaluations, seed, budget), reference_point(name))
 
 
 def _check(budget: dict, name: str, evaluations: int, seeds=SEEDS) -> None:
-    ours = median_hv(ours_front, name, evaluations, seeds)
-    theirs = median_hv(lambda n, e, s: pymoo_front(n, e, s, budget), name, evaluations, seeds)
+    ref = reference_point(name)
+    ours = float(np.median([hypervolume_2d(ours_front(name, evaluations, s), ref) for s in seeds]))
+    theirs = float(np.median([pymoo_hv(name, evaluations, s, budget) for s in seeds]))
     assert abs(ours - theirs) <= TOLERANCE * theirs, (name, evaluations, ours, theirs)
 
 
@@ -155,6 +187,37 @@ def test_a_snapshot_is_the_run_stopped_there(name, budget):
     assert np.array_equal(pymoo_front(name, 5000, 0, budget), pymoo_run(name, 5000, 0)[5000])
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_case(n, 25000, [0])) for n in ("zdt1", "zdt2", "zdt3")])
+def test_stored_hypervolumes_are_this_pymoos(name, budget):
+    """The stored numbers are what the installed pymoo gives: seed 0, run live, at both budgets."""
+    if not STORED:
+        pytest.skip(f"{DATA.name} was written by another pymoo than {pymoo.__version__}: every case ran pymoo live")
+    ref = reference_point(name)
+    for evaluations in BUDGETS:
+        live = hypervolume_2d(pymoo_front(name, evaluations, 0, budget), ref)
+        assert live == pytest.approx(STORED[(name, evaluations, 0)], rel=1e-12, abs=0.0), (name, evaluations)
+
+
+def write_stored() -> None:
+    """DATA for every (problem, budget, seed) the NSGA-II cases above compare at."""
+    rows = []
+    for name in ("zdt1", "zdt2", "zdt3"):
+        ref = reference_point(name)
+        seeds = range(30) if name == "zdt2" else SEEDS
+        for seed in seeds:
+            to = max(BUDGETS) if seed in SEEDS else min(BUDGETS)  # zdt2's extra seeds: the 5,000 case only
+            fronts = pymoo_run(name, to, seed, [b for b in BUDGETS if b < to])
+            rows += [{"problem": name, "evaluations": e, "seed": seed, "hv": repr(hypervolume_2d(F, ref)),
+                      "pymoo": pymoo.__version__} for e, F in sorted(fronts.items())]
+    DATA.parent.mkdir(exist_ok=True)
+    with DATA.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, FIELDS, lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    print(f"wrote {len(rows)} rows to {DATA}", file=sys.stderr)
+
+
 def _point_sets():
     rng = np.random.default_rng(12345)
     sets = []
@@ -177,3 +240,7 @@ def test_hypervolume_equals_pymoo(name, P, F):
 @pytest.mark.parametrize("name,P,F", _point_sets())
 def test_igd_equals_pymoo(name, P, F):
     assert igd(P, F) == pytest.approx(IGD(F)(P), abs=1e-9, rel=1e-12)
+
+
+if __name__ == "__main__":
+    write_stored()
