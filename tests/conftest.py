@@ -38,7 +38,7 @@ REQUIRED_IN_CI = ("pymoo", "dask.distributed")
 # other has finished. Seconds of one serial `CI=true pytest` run on the loaded 2-core machine,
 # rounded; only the order matters, and a module missing here keeps its place after these.
 LONGEST_FIRST = (
-    "tests/optimisers/test_pymoo_crosscheck.py",        # 73 s (spread)
+    "tests/optimisers/test_pymoo_crosscheck.py",        # 73 s (spread); ~15 s since pymoo's side is stored
     "tests/reliability/test_resume.py",                 # 49 s (its group: spawns_workers)
     "tests/experiments/test_exp4_whole_run.py",         # 31 s CPU (spread; measured later, -n 2)
     "tests/cli/test_fuzz_validate.py",                  # 30 s
