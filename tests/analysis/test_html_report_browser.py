@@ -9,6 +9,7 @@ import re
 import shutil
 import subprocess
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -61,9 +62,16 @@ def _run(browser: str, tmp: Path, *args: str) -> subprocess.CompletedProcess:
 
 @pytest.fixture(scope="module")
 def page(tmp_path_factory):
+    """The committed report's page (what `motorde stats results/` writes: test_fresh_clone_report
+    checks it byte for byte, so building it again here would only repeat ~7 s of CPU); built
+    afresh where no committed page is found."""
     tmp = tmp_path_factory.mktemp("html")
-    res = report.build_report(ROOT / "results", tmp / "report", n_boot=100)
-    return tmp, res
+    committed = ROOT / "results" / "report" / "index.html"
+    if committed.is_file():
+        (tmp / "report").mkdir()
+        shutil.copy2(committed, tmp / "report" / "index.html")  # self-contained: its figures are embedded
+        return tmp, SimpleNamespace(out_dir=tmp / "report")
+    return tmp, report.build_report(ROOT / "results", tmp / "report", n_boot=100)
 
 
 def test_page_renders_tables_images_and_sorts(page):
