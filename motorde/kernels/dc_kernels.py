@@ -158,19 +158,34 @@ _PCG_MUL_LO = np.uint64(4865540595714422341)
 
 
 @njit(**_JIT)
+def _mul128(ah, al, bh, bl):
+    """(hi, lo) of the 128-bit product (ah:al) (bh:bl) mod 2^128."""
+    return _mulhi64(al, bl) + al * bh + ah * bl, al * bl
+
+
+@njit(inline="always", **_JIT)
+def _add128(ah, al, bh, bl):
+    """(hi, lo) of (ah:al) + (bh:bl) mod 2^128."""
+    lo = al + bl
+    return ah + bh + (np.uint64(1) if lo < al else np.uint64(0)), lo
+
+
+@njit(inline="always", **_JIT)
+def _xsl_rr(hi, lo):
+    """PCG64's output of the state hi:lo: (hi ^ lo) rotated right by the top 6 bits of hi."""
+    x = hi ^ lo
+    rot = hi >> np.uint64(58)
+    return (x >> rot) | (x << ((np.uint64(64) - rot) & np.uint64(63)))
+
+
+@njit(**_JIT)
 def pcg_next64(st):
     """Advance the PCG64 state st (6,) and return the next 64-bit output."""
-    hi = st[0]
-    lo = st[1]
-    nlo = lo * _PCG_MUL_LO
-    nhi = _mulhi64(lo, _PCG_MUL_LO) + lo * _PCG_MUL_HI + hi * _PCG_MUL_LO
-    lo2 = nlo + st[3]
-    hi2 = nhi + st[2] + (np.uint64(1) if lo2 < nlo else np.uint64(0))
+    mh, ml = _mul128(st[0], st[1], _PCG_MUL_HI, _PCG_MUL_LO)
+    hi2, lo2 = _add128(mh, ml, st[2], st[3])
     st[0] = hi2
     st[1] = lo2
-    x = hi2 ^ lo2
-    rot = hi2 >> np.uint64(58)
-    return (x >> rot) | (x << ((np.uint64(64) - rot) & np.uint64(63)))
+    return _xsl_rr(hi2, lo2)
 
 
 @njit(**_JIT)
@@ -945,12 +960,6 @@ _PCG_MUL_LO1 = np.uint64(int(_PCG_MUL_LO) >> 32)          # high half of lo * _P
 
 
 @njit(**_JIT)
-def _mul128(ah, al, bh, bl):
-    """(hi, lo) of the 128-bit product (ah:al) (bh:bl) mod 2^128."""
-    return _mulhi64(al, bl) + al * bh + ah * bl, al * bl
-
-
-@njit(**_JIT)
 def pcg_jump(inc_hi, inc_lo, d):
     """(A_hi, A_lo, C_hi, C_lo): d steps of PCG64 with increment inc_hi:inc_lo are s -> A s + C
     (mod 2^128), A = M^d, C = inc (M^{d-1} + ... + 1); numpy's ``pcg_advance_lcg_128`` without
@@ -963,10 +972,8 @@ def pcg_jump(inc_hi, inc_lo, d):
         if d & 1:
             am_h, am_l = _mul128(am_h, am_l, m_h, m_l)
             th, tl = _mul128(ac_h, ac_l, m_h, m_l)
-            ac_l = tl + c_l
-            ac_h = th + c_h + (np.uint64(1) if ac_l < tl else np.uint64(0))
-        m1_l = m_l + np.uint64(1)  # c <- (m + 1) c, then m <- m^2: the map applied twice
-        m1_h = m_h + (np.uint64(1) if m1_l == np.uint64(0) else np.uint64(0))
+            ac_h, ac_l = _add128(th, tl, c_h, c_l)
+        m1_h, m1_l = _add128(m_h, m_l, np.uint64(0), np.uint64(1))  # c <- (m + 1) c, m <- m^2: the map twice
         c_h, c_l = _mul128(m1_h, m1_l, c_h, c_l)
         m_h, m_l = _mul128(m_h, m_l, m_h, m_l)
         d >>= 1
@@ -1001,8 +1008,7 @@ def distinct_indices_lanes(st, n_pop, k, R):
         H[i] = h
         L[i] = l
         th, tl = _mul128(jh, jl, h, l)
-        l = tl + cl
-        h = th + ch + (np.uint64(1) if l < tl else np.uint64(0))
+        h, l = _add128(th, tl, ch, cl)
     for j in range(n_pop):
         jj = np.uint64(j)  # uint64 | int64 would be float64 in numba
         for i in range(n_lanes):
@@ -1016,14 +1022,10 @@ def distinct_indices_lanes(st, n_pop, k, R):
             u = a1 * _PCG_MUL_LO0 + (t & _M32)
             mhi = a1 * _PCG_MUL_LO1 + (t >> np.uint64(32)) + (u >> np.uint64(32))
             nlo = (u << np.uint64(32)) | (p00 & _M32)
-            lo2 = nlo + inc_l
-            hi2 = mhi + lo * _PCG_MUL_HI + hi * _PCG_MUL_LO + inc_h + (np.uint64(1) if lo2 < nlo else np.uint64(0))
+            hi2, lo2 = _add128(mhi + lo * _PCG_MUL_HI + hi * _PCG_MUL_LO, nlo, inc_h, inc_l)
             L[i] = lo2
             H[i] = hi2
-            x = hi2 ^ lo2  # the XSL-RR output of ``pcg_next64``
-            rot = hi2 >> np.uint64(58)
-            out = (x >> rot) | (x << ((np.uint64(64) - rot) & np.uint64(63)))
-            v = (out & np.uint64(0xFFFFFFFFFFFFF800)) | jj
+            v = (_xsl_rr(hi2, lo2) & np.uint64(0xFFFFFFFFFFFFF800)) | jj
             if i == j:
                 v = big
             a0_, a1_, a2_, a3_ = A0[i], A1[i], A2[i], A3[i]
