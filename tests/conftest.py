@@ -109,20 +109,13 @@ def pytest_sessionstart(session):
 # builds it once, so the tests do the same: one command per app object, reused. (If typer moves
 # that private name, nothing is patched and the tests only run slower.)
 def _command_built_once():
+    import functools
+
     import typer.testing
 
     build = getattr(typer.testing, "_get_command", None)
-    if build is None:
-        return
-    built: dict[int, tuple[object, object]] = {}
-
-    def command(app):
-        app_and_command = built.get(id(app))
-        if app_and_command is None or app_and_command[0] is not app:
-            app_and_command = built[id(app)] = (app, build(app))
-        return app_and_command[1]
-
-    typer.testing._get_command = command
+    if build is not None:
+        typer.testing._get_command = functools.cache(build)  # keyed by the app object itself
 
 
 _command_built_once()
