@@ -221,8 +221,9 @@ def _validate_one(path: Path, reading: list[str] | None, set_: list[str] | None)
     kind = config_kind(raw)
     if kind == "study":  # input of `motorde readings`
         from motorde.study import design as exr
+        from motorde.study.study_file import load_study
 
-        counts = exr.plan_counts(exr.load_study(path))  # resolves every screening point's configs
+        counts = exr.plan_counts(load_study(path))  # resolves every screening point's configs
         n = {phase: sum(c.values()) for phase, c in counts.items()}
         return (f"{path}: ok (reading study, {n['screening']} screening runs, at most "
                 f"{n['followup (at most)']} follow-up and {n['fit']} fit runs)", {"family": "reading study", "runs": n})

@@ -2,7 +2,7 @@
 
 ``python scripts/readings_doc.py [--readings results/readings] [--fit-report results/paper_fit/report]
 [--doc docs/readings.md]`` (run by ``make readings`` after the study): the text between the
-document's results markers is replaced by ``motorde.study.scoring.results_markdown`` of the
+document's results markers is replaced by ``motorde.study.sections.results_markdown`` of the
 outputs, so every number the section quotes is the files' (tests/analysis/
 test_readings_report_sections.py checks that the committed document is what this writes).
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from motorde.study.scoring import fill_doc, results_markdown
+from motorde.study.sections import fill_doc, results_markdown
 
 ROOT = Path(__file__).resolve().parents[1]
 

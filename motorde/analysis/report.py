@@ -325,7 +325,7 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
     own_tables = [t for a in own for t in a.tables]
     bench = benchmark_tables(others)
     fid = [fidelity_table(summaries, dc_claims)] if paper else []
-    from motorde.study.scoring import report_sections  # the reading study's outputs, when present
+    from motorde.study.sections import report_sections  # the reading study's outputs, when present
     study = report_sections(results_dir, out_dir) if study_from is None else \
         report_sections(study_from[0], out_dir, study_from[1], study_from[2])
     tables = [dq, *perf, *wil, *([pcheck] if pcheck else []), *fid, *own_tables, *bench, claims_table,

@@ -39,7 +39,7 @@ ALLOWED |= {(FAMILIES, f"{FAMILIES}.{name}.family") for name in ("dc_motor", "cv
 PENDING: set[tuple[str, str]] = {
     # the report still assembles the CVT sections and the reading study's itself (family report hooks next)
     ("motorde.analysis.report", "motorde.families.cvt.report"),
-    ("motorde.analysis.report", "motorde.study.scoring"),
+    ("motorde.analysis.report", "motorde.study.sections"),
 }
 
 

@@ -7,7 +7,7 @@ import os
 import pandas as pd
 import pytest
 
-from motorde_cli.readings_cmd import run_study
+from motorde.study.pipeline import run_study
 from tests.helpers import tiny_study
 
 CVT = ["cvt_ode_failure", "cvt_objective_space"]

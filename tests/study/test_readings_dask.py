@@ -4,7 +4,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from motorde_cli.readings_cmd import run_study
+from motorde.study.pipeline import run_study
 from tests.helpers import tiny_study
 
 distributed = pytest.importorskip("distributed")

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from motorde.study import design as readings
+from motorde.study import study_file
 
 ROOT = Path(__file__).resolve().parents[2]
-STUDY = readings.load_study(ROOT / "configs" / "readings" / "study.yaml")
+STUDY = study_file.load_study(ROOT / "configs" / "readings" / "study.yaml")
 
 
 def _codes(points, names):
@@ -28,7 +29,7 @@ def test_each_block_is_a_balanced_orthogonal_screening_design():
         assert (_codes(mine, others) == -1).all()                   # the other blocks at their defaults
         if len(names) == 1:                                         # one factor: each of its levels once
             n_levels = len(next(f for f in STUDY.factors if f.name == names[0]).levels)
-            assert m[:, 0].tolist() == readings.level_codes(n_levels)
+            assert m[:, 0].tolist() == study_file.level_codes(n_levels)
             continue
         assert len(mine) % 4 == 0 and len(mine) > len(names)        # Plackett-Burman run counts
         assert (m.sum(axis=0) == 0).all()                           # each level half the time
@@ -106,16 +107,16 @@ def test_fit_runs_have_the_run_keys_of_motorde_run_with_the_overlay(tmp_path):
 def test_the_protocols_hash_follows_the_protocol_and_its_rules():
     import copy
 
-    h = readings.protocol_hash(STUDY.protocol)
+    h = study_file.protocol_hash(STUDY.protocol)
     assert h == STUDY.protocol_hash and len(h) == 16
-    assert readings.protocol_hash(copy.deepcopy(STUDY.protocol)) == h
+    assert study_file.protocol_hash(copy.deepcopy(STUDY.protocol)) == h
     moved = copy.deepcopy(STUDY.protocol)
     moved["holdout"] = moved["holdout"][:-1]
-    assert readings.protocol_hash(moved) != h
+    assert study_file.protocol_hash(moved) != h
     from unittest import mock
 
-    with mock.patch.object(readings, "PROTOCOL_RULES_VERSION", readings.PROTOCOL_RULES_VERSION + 1):
-        assert readings.protocol_hash(STUDY.protocol) != h   # a change of rule is a change of protocol
+    with mock.patch.object(study_file, "PROTOCOL_RULES_VERSION", study_file.PROTOCOL_RULES_VERSION + 1):
+        assert study_file.protocol_hash(STUDY.protocol) != h   # a change of rule is a change of protocol
 
 
 def test_plackett_burman_for_any_number_of_factors():
@@ -165,7 +166,7 @@ def test_a_design_above_the_limit_is_refused_at_plan_and_validate(tmp_path):
     path, n2 = _dc_study(tmp_path, design="fractional_factorial", generators=gens)
     assert n == n2 and len(gens.split()) == n
     with pytest.raises(ConfigError) as exc:
-        readings.load_study(path)
+        study_file.load_study(path)
     assert exc.value.path == "screening.generators" and "MAX_DESIGN_POINTS" in exc.value.allowed
     for args in (["readings", str(path), "--plan"], ["validate", str(path)]):
         res = CliRunner().invoke(app, args)

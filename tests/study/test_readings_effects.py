@@ -6,7 +6,7 @@ import itertools
 import numpy as np
 import pandas as pd
 
-from motorde.study.scoring import better_levels, main_effects, rank_factors
+from motorde.study.effects import better_levels, main_effects, rank_factors
 
 
 def _design() -> pd.DataFrame:
@@ -45,7 +45,7 @@ def test_better_level_is_the_one_with_the_lower_fit_loss():
 
 # --- the protocol: the follow-up and the fit read the fit responses only --------------------------
 
-from motorde.study.scoring import choose_fit, followup_plan  # noqa: E402
+from motorde.study.effects import choose_fit, followup_plan  # noqa: E402
 
 PROTOCOL = {"fit": ["fit_loss"], "holdout": ["hold_t5_order", "hold_t68_agree", "stat_C1"],
             "nearly_implied": [], "exploratory": {"x": ["hold_t5_order"]},

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from motorde.study import design as readings
+from motorde.study import study_file
 from motorde.runner.config import load_yaml
 from motorde.families import get_family
 
@@ -21,7 +22,7 @@ from motorde.families import get_family
 pytestmark = pytest.mark.spread
 
 ROOT = Path(__file__).resolve().parents[2]
-STUDY = readings.load_study(ROOT / "configs" / "readings" / "study.yaml")
+STUDY = study_file.load_study(ROOT / "configs" / "readings" / "study.yaml")
 SMALL = {"plant.t_final": 0.15, "optimiser.G_max": 3, "optimiser.engine": "numpy"}
 VARIANT = "current-to-rand/1"
 UNCOMPARED = ("wall_seconds",)
@@ -67,7 +68,7 @@ def _same(a: list, b: list) -> bool:
     return True
 
 
-def _factor(name: str) -> readings.Factor:
+def _factor(name: str) -> study_file.Factor:
     return next(f for f in STUDY.factors if f.name == name)
 
 

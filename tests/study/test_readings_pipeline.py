@@ -14,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from motorde_cli.readings_cmd import run_study
+from motorde.study.pipeline import run_study
 from tests.helpers import tiny_study
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -71,7 +71,7 @@ def test_claim_robustness_has_the_tables_and_the_exp4_factors(study):
 
 
 def test_readings_doc_fills_the_section_from_the_outputs(study, tmp_path):
-    from motorde.study.scoring import doc_block, results_markdown
+    from motorde.study.sections import doc_block, results_markdown
 
     folder, _, d = study
     doc = tmp_path / "readings.md"

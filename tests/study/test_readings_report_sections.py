@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from motorde.study.scoring import RESPONSE_NAMES, report_sections
+from motorde.study.sections import RESPONSE_NAMES, report_sections
 from motorde.analysis.report_doc import Document, to_markdown_document
 
 
@@ -86,7 +86,7 @@ def test_the_readings_doc_quotes_the_committed_results():
     """The results section of docs/readings.md is exactly what scripts/readings_doc.py writes from
     results/readings/ and results/paper_fit/report/: a number changed by hand, or results
     regenerated without the document, fails here."""
-    from motorde.study.scoring import doc_block, results_markdown
+    from motorde.study.sections import doc_block, results_markdown
 
     doc = ROOT / "docs" / "readings.md"
     expected = results_markdown(ROOT / "results" / "readings", ROOT / "results" / "paper_fit" / "report")
@@ -96,11 +96,11 @@ def test_the_readings_doc_quotes_the_committed_results():
 def test_committed_readings_were_made_under_the_study_files_protocol():
     import json
 
-    from motorde.study.design import load_study
+    from motorde.study.study_file import load_study
 
     proto = ROOT / "results" / "readings" / "protocol.json"
     if not proto.is_file():  # outputs from before the protocol: the document says so instead
-        from motorde.study.scoring import doc_block
+        from motorde.study.sections import doc_block
 
         assert "made before the study had its protocol" in doc_block(ROOT / "docs" / "readings.md")
         return
@@ -109,7 +109,7 @@ def test_committed_readings_were_made_under_the_study_files_protocol():
 
 
 def test_fill_doc_replaces_only_the_marked_section(tmp_path):
-    from motorde.study.scoring import DOC_BEGIN, DOC_END, doc_block, fill_doc
+    from motorde.study.sections import DOC_BEGIN, DOC_END, doc_block, fill_doc
 
     doc = tmp_path / "d.md"
     doc.write_text(f"# t\n\nbefore\n\n{DOC_BEGIN}\nold 1.23\n{DOC_END}\n\nafter\n")
@@ -124,7 +124,7 @@ def test_fill_doc_replaces_only_the_marked_section(tmp_path):
 def test_a_factor_of_more_levels_has_a_label_per_level():
     """effects_figure draws one bar per level of such a factor, named factor=level: each gets its
     own 'default -> level' label."""
-    from motorde.study.scoring import factor_labels
+    from motorde.study.sections import factor_labels
 
     d = pd.DataFrame({"dir_order": ["ranking", "pareto_crowding", "draw", "ranking"], "code_dir_order": [-1, 1, 3, -1],
                       "survival": ["pareto", "j1", "pareto", "j1"], "code_survival": [-1, 1, -1, 1]})
@@ -135,7 +135,7 @@ def test_a_factor_of_more_levels_has_a_label_per_level():
 
 
 def test_the_figure_shows_the_protocols_responses_in_the_study_and_the_report():
-    from motorde.study.scoring import FIGURE_HOLDOUT, FIGURE_RESPONSES, figure_responses
+    from motorde.study.sections import FIGURE_HOLDOUT, FIGURE_RESPONSES, figure_responses
 
     proto = {"fit": ["fit_loss"], "holdout": ["hold_t5_order"], "exploratory": {"exp4": ["hold_t5_order", "stat_C3"]}}
     shown = figure_responses(proto)

@@ -6,7 +6,7 @@ import itertools
 import pandas as pd
 
 from motorde.analysis.claims import NOT_REPRODUCED, NOT_TESTED, PARTLY, REPRODUCED
-from motorde.study.scoring import choose_fit, claim_robustness
+from motorde.study.effects import choose_fit, claim_robustness
 
 LABELS = {"A": ("a0", "a1"), "B": ("b0", "b1"), "C": ("c0", "c1")}
 

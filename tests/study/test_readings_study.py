@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from motorde.runner.runner import BatchInterrupted
-from motorde_cli.readings_cmd import run_study
+from motorde.study.pipeline import run_study
 from tests.helpers import read_runs, tiny_study
 
 
@@ -114,7 +114,7 @@ def test_fitted_reading_is_the_lowest_fit_loss_point_and_runs_at_fit_seeds(done)
 def test_the_doc_section_quotes_the_studys_files(done):
     """docs/readings.md's generated results on a study's outputs: the protocol's hash, the fitted
     point and its fit loss, every claim row and the fitted-versus-default table's rows."""
-    from motorde.study.scoring import results_markdown
+    from motorde.study.sections import results_markdown
 
     folder, written = done
     text = results_markdown(folder / "readings", folder / "paper_fit" / "report")
@@ -130,8 +130,9 @@ def test_the_doc_section_quotes_the_studys_files(done):
 
 def test_plan_counts_shared_runs_once(tmp_path):
     from motorde.study import design as readings
+    from motorde.study import study_file
 
-    study = readings.load_study(tiny_study(tmp_path))
+    study = study_file.load_study(tiny_study(tmp_path))
     counts = readings.plan_counts(study)
     # PB on 2 factors is the full 2^2, so the default reading is one of its 4 rows: 4 readings.
     # exp1: 4 x (2 variants x 2 seeds + the oracle and nominal baselines); exp2/3: 4 x 4; exp4 sees

@@ -5,7 +5,7 @@ import pytest
 import yaml
 
 from motorde.core.errors import ConfigError
-from motorde_cli.readings_cmd import run_study
+from motorde.study.pipeline import run_study
 from tests.helpers import tiny_study
 
 CASES = {
