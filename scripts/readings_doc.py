@@ -4,7 +4,7 @@
 [--doc docs/readings.md]`` (run by ``make readings`` after the study): the text between the
 document's results markers is replaced by ``motorde.study.sections.results_markdown`` of the
 outputs, so every number the section quotes is the files' (tests/analysis/
-test_readings_report_sections.py checks that the committed document is what this writes).
+test_sections.py checks that the committed document is what this writes).
 """
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ of more levels has one effect per level other than the default, against the defa
 The protocol (the study file's ``protocol``; docs/readings.md "The protocol") decides what ranks
 the follow-up factors (:func:`followup_plan`) and which point is the fitted reading
 (:func:`choose_fit`): the fit responses only, so that no hold-out response enters any choice
-(tests/study/test_readings_effects.py permutes them and finds the same choices).
+(tests/study/test_effects.py permutes them and finds the same choices).
 """
 from __future__ import annotations
 
@@ -189,7 +189,7 @@ def followup_plan(design: pd.DataFrame, effects: pd.DataFrame, groups: dict[str,
     listed first in the study. With ``others`` "best", a fitted block's follow-up fixes every
     other factor of every fitted block at its lower-fit-loss level (:func:`better_levels`); an
     exploratory block's, and "default", leave them at their defaults. No hold-out response is
-    read: permuting them leaves the plan as it is (tests/study/test_readings_effects.py).
+    read: permuting them leaves the plan as it is (tests/study/test_effects.py).
     """
     responses = responses_of(design)
     tops: dict[str, list[str]] = {}

@@ -278,7 +278,7 @@ def _levels_of(rec, factors: list[str]) -> str:
 def results_markdown(readings_dir: Path, fit_report: Path | None = None) -> str:
     """The results section of docs/readings.md, every number read from the study's outputs
     (design.csv, effects.csv, claim_robustness.csv, protocol.json; fit_vs_default.csv of the fit's
-    report), so the document cannot drift from them (tests/study/test_readings_report_sections.py).
+    report), so the document cannot drift from them (tests/study/test_sections.py).
     Outputs made before the protocol (no protocol.json) give a note that they are to be regenerated."""
     import json
 

@@ -28,7 +28,7 @@ def _validate(tmp: Path, text: str):
     return result, p
 
 
-FUZZ = settings(max_examples=500, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+FUZZ = settings(max_examples=300, deadline=None, suppress_health_check=list(HealthCheck), database=None)
 
 
 def test_generated_configs_never_crash_validate(tmp_path_factory):

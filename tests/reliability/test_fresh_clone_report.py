@@ -11,6 +11,7 @@ AVX-512 and an AVX2 machine moved them by 1.4e-16 relative (495.15610720604957 a
 495.1561072060495). RTOL = 1e-9 leaves seven orders of magnitude for another C library (another
 glibc, aarch64) and stays five below the 4 significant digits the tables are read at.
 """
+import os
 import shutil
 import subprocess
 import sys
@@ -30,7 +31,29 @@ def clone(tmp_path_factory):
         pytest.skip("not a git checkout")
     dest = tmp_path_factory.mktemp("clone") / "repo"
     subprocess.run(["git", "clone", "--quiet", str(ROOT), str(dest)], check=True, timeout=300)
+    _share_kernel_cache(ROOT, dest)
     return dest
+
+
+def _share_kernel_cache(src: Path, dest: Path) -> None:
+    """numba's machine code of this checkout's kernels, for the clone's identical kernel files.
+
+    numba keys its cache on a source file's modification time and size, so a clone would compile
+    the CVT kernels that stats re-simulates with (~8 s of CPU) although its sources are the same
+    bytes. Only a file whose bytes equal this checkout's gets this checkout's time and cache
+    entries; any other is compiled from its own source, as a fresh clone would."""
+    for mine in (src / "motorde" / "kernels").rglob("*.py"):
+        theirs = dest / mine.relative_to(src)
+        if not theirs.is_file() or theirs.read_bytes() != mine.read_bytes():
+            continue
+        cache = mine.parent / "__pycache__"
+        entries = list(cache.glob(f"{mine.stem}.*.nb[ic]")) if cache.is_dir() else []
+        if entries:
+            (theirs.parent / "__pycache__").mkdir(exist_ok=True)
+            for e in entries:
+                shutil.copy2(e, theirs.parent / "__pycache__" / e.name)
+            st = mine.stat()
+            os.utime(theirs, ns=(st.st_atime_ns, st.st_mtime_ns))
 
 
 def _stats(clone: Path, *args: str) -> subprocess.CompletedProcess:
