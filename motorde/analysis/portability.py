@@ -11,7 +11,7 @@ and how to compute on this machine as a CPU of a lower instruction-set level wou
   variants (``GLIBC_TUNABLES``). OpenBLAS stays on the kernels motorde pins on every machine
   (``core.machine``); numba's target CPU (``NUMBA_CPU_NAME``) changes no float (measured, and
   checked by ``make portability``) but would recompile every kernel, so the quick check leaves it.
-* :func:`run_subset`: the fixed set of short runs the cross-machine test compares.
+* :func:`run_subset`: the fixed set of short runs the cross-machine test compares, and their claims.
 * :func:`compare_reports`: two report folders file by file. A text file (Markdown, HTML, csv,
   tex) is split into numbers and the text between them: the text must be equal, each number
   equal within ``rtol``; any other file byte for byte.
@@ -210,13 +210,18 @@ SUBSET: list[tuple[str, int, list[str], list[str]]] = [
 ]
 
 
-def run_subset(configs: Path, out: Path) -> None:
-    """Run :data:`SUBSET` from the config folder ``configs`` into ``out`` (one process, jobs 1)."""
+def run_subset(configs: Path, out: Path, claims: bool = True) -> None:
+    """Run :data:`SUBSET` from the config folder ``configs`` into ``out`` (one process, jobs 1);
+    with ``claims``, then the report's tables without figures into ``out/report`` (its
+    ``claims.csv``: the verdicts these runs give)."""
+    from motorde.analysis.report import build_report
     from motorde.runner.runner import run_experiment
 
     for name, seeds, variants, sets in SUBSET:
         run_experiment(str(Path(configs) / name), out=str(out), seeds=seeds, variants=variants or None, jobs=1,
                        sets=sets or None)
+    if claims:
+        build_report(Path(out), Path(out) / "report", n_boot=100, figures=False)
 
 
 def _tokens(text: str) -> tuple[list[str], list[str]]:

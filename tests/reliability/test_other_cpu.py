@@ -18,30 +18,18 @@ NATIVE = portability.current_level()  # under make test-emulated: the level emul
 EMULATED = portability.emulation(NATIVE)
 
 
-def _subset(out: Path, env: dict) -> None:
-    code = ("import sys; from pathlib import Path; from motorde.analysis.portability import run_subset; "
-            "run_subset(Path(sys.argv[1]), Path(sys.argv[2]))")
-    full = {**os.environ, **env}
-    p = subprocess.run([sys.executable, "-c", code, str(ROOT / "configs"), str(out)], env=full,
-                       capture_output=True, text=True, timeout=600)
-    assert p.returncode == 0, p.stderr[-3000:]
-
-
-def _claims(results: Path, env: dict) -> pd.DataFrame:
-    p = subprocess.run([str(Path(sys.executable).parent / "motorde"), "stats", str(results), "--out",
-                        str(results / "report"), "--no-figures", "--quiet", "--n-boot", "100"],
-                       env={**os.environ, **env}, capture_output=True, text=True, timeout=600)
-    assert p.returncode == 0, p.stderr[-3000:]
-    return pd.read_csv(results / "report" / "claims.csv")
-
-
 @pytest.fixture(scope="module")
 def folders(tmp_path_factory):
     if EMULATED is None:
         pytest.skip(f"no lower CPU level to emulate on {NATIVE}")
     base = tmp_path_factory.mktemp("cpu")
-    _subset(base / "native", {})
-    _subset(base / "emulated", EMULATED[1])
+    portability.run_subset(ROOT / "configs", base / "native")  # here: this process computes as the machine does
+    # the emulation acts on a process from its start (numpy's dispatch, glibc's variants): a child
+    code = ("import sys; from pathlib import Path; from motorde.analysis.portability import run_subset; "
+            "run_subset(Path(sys.argv[1]), Path(sys.argv[2]))")
+    p = subprocess.run([sys.executable, "-c", code, str(ROOT / "configs"), str(base / "emulated")],
+                       env={**os.environ, **EMULATED[1]}, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
     return base / "native", base / "emulated"
 
 
@@ -63,9 +51,7 @@ def test_per_run_numbers_agree_within_the_documented_bound(folders):
 
 
 def test_the_claims_agree(folders):
-    native, emulated = folders
-    a = _claims(native, {})
-    b = _claims(emulated, EMULATED[1])
+    a, b = (pd.read_csv(f / "report" / "claims.csv") for f in folders)
     assert len(a) > 0
     assert a[["claim", "verdict"]].equals(b[["claim", "verdict"]])
 
