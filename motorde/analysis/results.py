@@ -286,7 +286,8 @@ def _glob_escape(text: str) -> str:
 
 
 def _read_runs(exp_dir: Path, warnings: list[str]) -> tuple[pd.DataFrame | None, str]:
-    from motorde.runner.store import COMMON_COLUMNS, REQUIRED_CSV_COLUMNS, parse_runs_csv
+    from motorde.runner.store import COMMON_COLUMNS
+    from motorde.runner.runs_table import REQUIRED_CSV_COLUMNS, parse_runs_csv
 
     csv = exp_dir / "runs.csv"
     partial = None

@@ -13,7 +13,7 @@ For every experiment folder (one holding ``runs/`` or ``runs.csv``) it looks for
                  stays in runs.csv under its own config_hash);
 * ``csv``        runs.csv unreadable, cut short, with a wrong header, without a row for a stored
                  run, with a run key on more than one row, or a runs.parquet that disagrees with
-                 it; --fix rebuilds both (:func:`motorde.runner.store.rebuild_runs_csv`, which
+                 it; --fix rebuilds both (:func:`motorde.runner.runs_table.rebuild_runs_csv`, which
                  never drops a row that exists nowhere else and keeps a file it cannot read whole
                  beside the new one);
 * ``other-configs`` rows of other configs in runs.csv (kept, by config_hash); a note;
@@ -35,8 +35,8 @@ from pathlib import Path
 from motorde.core.errors import UserError
 from motorde.core.loading import MAX_TABLE_BYTES, file_problem, is_dir, is_regular_file, load_json_file, read_bytes
 from motorde.core.machine import FINGERPRINT_COLUMNS, describe
-from motorde.runner.store import (_belongs, damage, lock_file, read_runs_csv, rebuild_runs_csv,
-                                       remove_stale_files)
+from motorde.runner.store import damage, lock_file, remove_stale_files
+from motorde.runner.runs_table import belongs, read_runs_csv, rebuild_runs_csv
 
 FIXABLE = {"damaged", "orphan", "stale-lock", "temp", "csv"}
 
@@ -143,7 +143,7 @@ def examine(exp_dir: Path, fix: bool = False) -> list[Finding]:
                 continue
             row = load_json_file(j)
             rows[row["run_key"]] = row
-            if cfg is not None and not _belongs(cfg, row):
+            if cfg is not None and not belongs(cfg, row):
                 found.append(Finding("foreign", j, "run key not given by this folder's resolved_config.yaml "
                                      "(made by another config); left alone, its row kept in runs.csv"))
         for npz in sorted(runs.glob("*.npz")):

@@ -27,9 +27,9 @@ from motorde.core.machine import row_fingerprint
 from motorde.runner.config import SweepPoint, config_hash, resolve_points
 from motorde.runner.overrides import blame_set, compose, parse_set
 from motorde.families import get_family
-from motorde.runner.store import (COMMON_COLUMNS, Claims, RunSpec, check_output_folder, import_rebuild_modules,
-                                       label_columns, rebuild_runs_csv, remove_stale_files, run_key, run_problem,
-                                       store_run)
+from motorde.runner.store import (COMMON_COLUMNS, Claims, RunSpec, check_output_folder, label_columns, remove_stale_files,
+                                   run_key, run_problem, store_run)
+from motorde.runner.runs_table import import_rebuild_modules, rebuild_runs_csv
 
 if TYPE_CHECKING:  # imported when the batch builds its frame: worker processes never need pandas
     import pandas as pd

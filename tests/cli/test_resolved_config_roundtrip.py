@@ -18,7 +18,7 @@ CONFIGS = ["exp1.yaml", "exp4.yaml", "benchmarks.yaml", "cvt_mde.yaml", "cvt_goa
 def test_resolved_config_round_trip(tmp_path, name):
     from motorde.runner.config import load_yaml, resolve_points
     from motorde.runner.runner import expand
-    from motorde.runner.store import write_runs_csv
+    from motorde.runner.runs_table import write_runs_csv
 
     _, points = resolve_points(load_yaml(ROOT / "configs" / name))
     for p in points:
@@ -36,7 +36,7 @@ def test_a_changed_derived_entry_is_refused(tmp_path):
     import yaml
 
     from motorde.runner.config import load_yaml, resolve_points
-    from motorde.runner.store import write_runs_csv
+    from motorde.runner.runs_table import write_runs_csv
 
     _, points = resolve_points(load_yaml(ROOT / "configs" / "benchmarks.yaml"))
     write_runs_csv(points[0].cfg, tmp_path, None)

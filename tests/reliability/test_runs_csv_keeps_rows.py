@@ -123,7 +123,7 @@ def test_a_last_row_without_its_newline_is_kept(tmp_path):
     csv.write_text(csv.read_text()[:-1])  # the final newline lost, the last row whole
     from motorde.runner.config import resolve_config
     from motorde.runner.overrides import load_with_base
-    from motorde.runner.store import write_runs_csv
+    from motorde.runner.runs_table import write_runs_csv
 
     cfg = resolve_config({**load_with_base(ROOT / "configs" / "exp1.yaml"), "out": str(out)})
     assert len(write_runs_csv(cfg, out / "exp1")) == len(committed) - 1

@@ -79,7 +79,8 @@ def _writes_of_a_batch(out: str) -> int:
 
 def test_twenty_sigkills_then_identical_resume(tmp_path):
     from motorde.runner.runner import run_experiment
-    from motorde.runner.store import damage, read_runs_csv
+    from motorde.runner.store import damage
+    from motorde.runner.runs_table import read_runs_csv
 
     ref = tmp_path / "ref"
     run_experiment(RAW, out=str(ref))
