@@ -53,6 +53,7 @@ def compare(
     chosen from the data (--test); --out adds a LaTeX table of medians and IQRs.
     """
     from motorde.analysis import compare as cmp
+    from motorde.analysis import compare_output as cmp_out
     from motorde.analysis.results import platform_note
 
     try:
@@ -66,12 +67,12 @@ def compare(
         res = cmp.compare(frame, metric=metric, by=by, lower_is_better=not higher_is_better, alpha=alpha,
                           posthoc=posthoc, n_boot=n_boot, sources=[str(r) for r in results], test=test)
         if reference is not None:
-            cmp.latex_table(res, reference)  # a bad --reference fails before anything is written
-        written = cmp.write(res, out, draw=not no_figures, reference=reference) if out is not None else []
+            cmp_out.latex_table(res, reference)  # a bad --reference fails before anything is written
+        written = cmp_out.write(res, out, draw=not no_figures, reference=reference) if out is not None else []
     except UserError as exc:
         print_error(err, str(exc))
         raise typer.Exit(2)
-    for line in cmp.terminal_lines(res):
+    for line in cmp_out.terminal_lines(res):
         typer.echo(line)
     for w in warnings:
         err.print(f"warning: {w}", highlight=False, markup=False, soft_wrap=True)

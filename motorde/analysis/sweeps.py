@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from motorde.analysis import compare as cmp
+from motorde.analysis import compare_output as cmp_out
 from motorde.analysis.results import Experiment
 from motorde.analysis.tables import Table, md_code, md_text
 
@@ -76,7 +77,7 @@ def _summary_table(name: str, frame: pd.DataFrame, keys: list[str], sweep: bool)
     for gkey, g in frame.groupby(ids, sort=False):
         gkey = gkey if isinstance(gkey, tuple) else (gkey,)
         lab = dict(zip(ids, gkey))
-        r = cmp._summary_rows("", "", g, METRIC, True)
+        r = cmp.summary_row("", "", g, METRIC, True)
         rows.append({**{k: g[k].iloc[0] for k in keys}, "algorithm": lab["algorithm"], "variant": lab["variant"],
                      "runs": r["runs"], "diverged": int(g["diverged"].astype(bool).sum()) if "diverged" in g else
                      r["not finite"], "mean": r["mean"], "std": r["std"], "median": r["median"], "IQR": r["IQR"],
@@ -123,7 +124,7 @@ def analyse(name: str, members: list[Experiment], n_boot: int = 2000) -> OwnAnal
     data = frame[frame[METRIC].notna()]
     if sweep and data["point"].nunique() > 1:
         by_point = cmp.compare(data, METRIC, by="point", n_boot=n_boot)
-        ts = {t.name: t for t in cmp.tables(by_point)}
+        ts = {t.name: t for t in cmp_out.tables(by_point)}
         omni = ts["compare_friedman"]
         if len(omni.frame):
             tables.append(Table(f"sweep_{name}_tests", f"{name}: the sweep points compared, per variant",
@@ -139,11 +140,11 @@ def analyse(name: str, members: list[Experiment], n_boot: int = 2000) -> OwnAnal
         tables.append(Table(f"sweep_{name}_test_choice", f"{name}: which test, per variant",
                             ts["compare_test_choice"].frame, ts["compare_test_choice"].notes))
         text += [f"Across the sweep points ({md_code(f'motorde compare --experiment {name}')}): " + p
-                 for p in cmp.summary_text(by_point)]
+                 for p in cmp_out.summary_text(by_point)]
     groups = data.groupby(["algorithm", "variant"]).ngroups
     if groups > 1:
         by_var = cmp.compare(data, METRIC, by="variant", n_boot=n_boot)
-        tex, frame_v = cmp.latex_table(by_var)
+        tex, frame_v = cmp_out.latex_table(by_var)
         tname = f"{'sweep' if sweep else 'user'}_{name}_median_iqr"
         ref = list(dict.fromkeys(by_var.summary["group"]))[0]
         tables.append(Table(tname, f"{name}: median (IQR) per variant{' and point' if sweep else ''}, +/-/= against "
@@ -152,9 +153,9 @@ def analyse(name: str, members: list[Experiment], n_boot: int = 2000) -> OwnAnal
         latex[tname] = tex
         if not sweep:
             text += [f"Between the variants ({md_code(f'motorde compare --experiment {name} --by variant')}): " + p
-                     for p in cmp.summary_text(by_var)]
+                     for p in cmp_out.summary_text(by_var)]
         else:
-            ts_v = {t.name: t for t in cmp.tables(by_var)}
+            ts_v = {t.name: t for t in cmp_out.tables(by_var)}
             base = ts_v["compare_pairwise"].frame
             base = base[base["family"] == "baseline"]
             if len(base):

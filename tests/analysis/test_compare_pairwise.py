@@ -4,7 +4,7 @@ import pytest
 import pandas as pd
 from scipy import stats
 
-from motorde.analysis import compare
+from motorde.analysis import compare, compare_output
 
 
 def _runs(experiment, seeds, values):
@@ -21,7 +21,7 @@ def test_different_seeds_fall_back_to_rank_sum():
     assert p.test == "rank-sum" and p.pairs == 0
     assert "seeds differ" in p.why_unpaired and "only A: 0-9" in p.why_unpaired
     assert np.isclose(p.p, stats.mannwhitneyu(a, b, alternative="two-sided").pvalue)
-    assert "UNPAIRED" in "\n".join(compare.terminal_lines(res))
+    assert "UNPAIRED" in "\n".join(compare_output.terminal_lines(res))
 
 
 def test_same_seeds_are_paired():
@@ -60,7 +60,7 @@ def test_deterministic_baseline_gets_a_one_sample_test_outside_the_holm_family()
     assert bool(summ.loc["nominal", "deterministic"]) and not bool(summ.loc["A", "deterministic"])
     assert summ.loc["A", "IQR"] == pytest.approx(np.subtract(*np.quantile(a, [0.75, 0.25])))
     assert summ.loc["A", "std"] == pytest.approx(a.std(ddof=1))
-    text = "\n".join(compare.terminal_lines(res))
+    text = "\n".join(compare_output.terminal_lines(res))
     assert "nominal*" in text and "Holm (baseline)" in text and "±" in text
 
 
@@ -75,7 +75,7 @@ def test_auto_test_is_parametric_on_normal_data_and_says_so():
     p = next(p for p in res.pairwise if (p.first, p.second) == ("A", "B"))
     assert p.p == pytest.approx(stats.ttest_rel(vals["B"], vals["A"]).pvalue)
     np.testing.assert_allclose(f.posthoc.to_numpy(), stats.tukey_hsd(*vals.values()).pvalue)
-    assert "parametric tests" in compare.summary_text(res)[0]
+    assert "parametric tests" in compare_output.summary_text(res)[0]
     skewed = frame.assign(mean_abs_error=np.exp(8 * frame["mean_abs_error"]) ** 3)
     res = compare.compare(skewed, by="variant", n_boot=100)
     assert res.friedman[0].test == "Friedman" and not res.choices["E"].parametric
@@ -87,9 +87,9 @@ def test_latex_table_marks_against_the_reference():
                        for pt in ("x=1", "x=2") for g, m in (("A", 1.0), ("B", 1.2), ("C", 1.0 + 1e-4))],
                       ignore_index=True)
     res = compare.compare(frame, by="variant", n_boot=100, test="nonparametric")
-    tex, table = compare.latex_table(res, reference="B")
+    tex, table = compare_output.latex_table(res, reference="B")
     assert "\\mathbf{" in tex and "signed-rank" in tex.split("\\caption{")[1].split("}\n")[0]
     assert table.set_index("stratum").loc["+/-/=", "A"] == "2/0/0"   # A beats B at both points
     assert "*" in table.set_index("stratum").loc["x=1", "A"] or "*" in table.set_index("stratum").loc["x=1", "C"]
     with pytest.raises(compare.UserError):
-        compare.latex_table(res, reference="Z")
+        compare_output.latex_table(res, reference="Z")
