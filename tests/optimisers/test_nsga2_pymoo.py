@@ -14,7 +14,7 @@
 
 pymoo's side of the NSGA-II cases costs ~5x ours (40 s of CPU, a fifth of the suite), so its
 hypervolumes are stored in data/pymoo_nsga2_hv.csv, written by this module's ``pymoo_run``
-(``python tests/optimisers/test_pymoo_crosscheck.py``). They are used only when the installed
+(``python tests/optimisers/test_nsga2_pymoo.py``). They are used only when the installed
 pymoo is the version that wrote them; with any other pymoo every case runs pymoo live. pymoo's
 variation calls np.power, whose loop numpy picks by CPU, so its runs are the same numbers only on
 the kind of machine that wrote them (the ISA level and numpy version stored with them): there
