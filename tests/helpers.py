@@ -63,6 +63,27 @@ def result_columns(df: pd.DataFrame) -> pd.DataFrame:
     return df.drop(columns=[c for c in NON_RESULT_COLUMNS if c in df.columns]).reset_index(drop=True)
 
 
+def cli_json(*args: str):
+    """What ``motorde ARGS --format json`` prints, run in process (exit 0 asserted)."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from motorde_cli.main import app
+
+    res = CliRunner().invoke(app, [*args, "--format", "json"])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.stdout)
+
+
+def compare_runs(experiment: str, seeds, values) -> pd.DataFrame:
+    """A runs frame of one mde variant for ``analysis.compare``: one row per seed, its mean |e|."""
+    import numpy as np
+
+    return pd.DataFrame({"experiment": experiment, "point": "", "algorithm": "mde", "variant": "rand/1/bin",
+                         "seed": seeds, "mean_abs_error": values, "base_seed": np.nan})
+
+
 # --- constructed on-line windows (tests/families/dc_motor/test_online_*.py) ---------------------------
 
 class TableProblem:

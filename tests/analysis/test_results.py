@@ -9,16 +9,19 @@ from __future__ import annotations
 import os
 import shutil
 import threading
+from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
 from typer.testing import CliRunner
 
-from motorde.analysis.results import load_results, platform_note, platforms
+from motorde.analysis.results import Experiment, load_results, platform_note, platforms, settings_diff
 from motorde.core.machine import FINGERPRINT_COLUMNS
+from motorde.runner.config import load_yaml, resolve_config
 from motorde_cli.main import app
 from tests.helpers import read_runs, small_raw
+
 
 RAW = small_raw("res", seeds=2, G_max=2)
 
@@ -185,3 +188,77 @@ def test_rows_without_a_fingerprint_are_unrecorded():
     assert set(t["platform"]) == {"a", "unrecorded"}
     assert "unrecorded (1 run(s)" in platform_note(both)
     assert platform_note(old) is None  # all unrecorded: one (unknown) machine
+
+
+# --- regression: Experiment.select follows a replaced runs frame ---
+# Experiment.select keeps the groups it cut, but only for the runs frame it cut them from:
+# replacing ``runs`` (the reading study's seed cut does) gives the new frame's rows.
+def test_select_follows_a_replaced_runs_frame():
+    runs = pd.DataFrame({"algorithm": ["mde", "mde", "mde", "pso"], "variant": ["a", "a", "b", "pso"],
+                         "seed": [0, 1, 0, 0], "mean_abs_error": [1.0, 2.0, 3.0, 4.0]})
+    exp = Experiment("exp1", Path("."), runs)
+    assert exp.select("mde", "a")["seed"].tolist() == [0, 1]
+    assert exp.select("mde")["mean_abs_error"].tolist() == [1.0, 2.0, 3.0]
+    exp.runs = exp.runs[exp.runs["seed"] < 1].reset_index(drop=True)
+    assert exp.select("mde", "a")["seed"].tolist() == [0]
+    assert exp.select("mde")["mean_abs_error"].tolist() == [1.0, 3.0]
+    assert exp.select("pso", "pso")["mean_abs_error"].tolist() == [4.0]
+
+
+# --- paper tables only for the paper's settings (Experiment.paper_match, settings_diff) ---
+# Paper tables only for experiments whose settings are the shipped paper config's: the resolved
+# settings are compared key by key (execution keys such as seeds aside), or, without a resolved
+# config, the runs' config_hash; the shipped config then stands in for the git-ignored file.
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _copy(tmp: Path, name: str) -> Path:
+    d = tmp / name
+    d.mkdir(parents=True)
+    shutil.copy(ROOT / "results" / name / "runs.csv", d / "runs.csv")
+    return d
+
+
+def test_committed_runs_match_without_resolved_config(tmp_path):
+    for name in ("exp1", "cvt_mde"):
+        _copy(tmp_path, name)
+    exps = load_results(tmp_path)
+    assert exps["exp1"].paper_match() == (True, "")
+    assert exps["cvt_mde"].family == "cvt" and exps["cvt_mde"].config["model"]["rho"] == 1000.0
+    assert exps["exp1"].config_source.startswith("configs/exp1.yaml")
+
+
+def test_changed_settings_are_named(tmp_path):
+    d = _copy(tmp_path, "exp1")
+    cfg = resolve_config(load_yaml(ROOT / "configs" / "exp1.yaml"))
+    cfg["seeds"] = 3                      # an execution key: not a difference
+    cfg["optimiser"]["NP"] = 40
+    cfg["plant"]["t_final"] = 1.0
+    (d / "resolved_config.yaml").write_text(yaml.safe_dump(cfg))
+    ok, why = load_results(tmp_path)["exp1"].paper_match()
+    assert not ok and "optimiser.NP" in why and "plant.t_final" in why and "seeds" not in why
+
+
+def test_a_foreign_config_hash_does_not_stand_in(tmp_path):
+    d = _copy(tmp_path, "exp2")
+    runs = (d / "runs.csv").read_text()
+    for h in set(pd.read_csv(d / "runs.csv", dtype={"config_hash": str})["config_hash"]):
+        runs = runs.replace(h, "0" * len(h))  # every row now of a config that is not the shipped one
+    (d / "runs.csv").write_text(runs)
+    exp = load_results(tmp_path)["exp2"]
+    assert exp.config == {"family": "dc_motor"} and not exp.paper_match()[0]
+
+
+def test_settings_diff_ignores_execution_keys():
+    a = {"seeds": 3, "jobs": 2, "out": "x", "optimiser": {"NP": 25, "CR": 0.8}}
+    b = {"seeds": 30, "optimiser": {"NP": 25, "CR": 0.9, "added_later": 1}}
+    assert settings_diff(a, b) == ["optimiser.CR"]  # an option the runs predate is no difference
+
+
+def test_settings_diff_ignores_the_index_sampler():
+    # the two samplers draw the same distribution (issue 26): runs of the old stream (argsort) are
+    # the paper's experiment as much as the default's, and docs/reproduction.md section 8 compares them
+    a = {"optimiser": {"NP": 25, "index_sampler": "argsort"}}
+    b = {"optimiser": {"NP": 25, "index_sampler": "sequential"}}
+    assert settings_diff(a, b) == []
+    assert settings_diff({"optimiser": {"NP": 20, "index_sampler": "argsort"}}, b) == ["optimiser.NP"]

@@ -4,7 +4,7 @@ from hypothesis import given, settings, strategies as st
 
 from motorde.core.problem import Population
 from motorde.optimisers.archive import update_archive
-from motorde.optimisers.pareto import dominates, nondominated_mask, nondominated_sort
+from motorde.optimisers.pareto import dominates
 
 
 def make(X, J, feas):
@@ -40,13 +40,3 @@ def test_archive_invariants(first, second):
         for x, j1, j2 in offered:
             if not dominates(arch.J, np.array([j1, j2])).any():
                 assert any(np.allclose(arch.J[k], [j1, j2]) for k in range(n))
-
-
-def test_nondominated_mask_simple_front():
-    J = np.array([[0, 3], [1, 1], [3, 0], [2, 2], [1, 1]])
-    assert nondominated_mask(J).tolist() == [True, True, True, False, True]
-
-
-def test_nondominated_sort_ranks():
-    J = np.array([[0, 3], [1, 1], [3, 0], [2, 2], [3, 3]])
-    assert nondominated_sort(J).tolist() == [0, 0, 0, 1, 2]

@@ -1,9 +1,12 @@
 """CVT problem: constraints on hand-checked designs, sensitivity gradients."""
+from __future__ import annotations
+
 import numpy as np
 import pytest
 
 from motorde.plants.cvt import CVTParams, sensitivities, simulate
 from motorde.problems.cvt import constraint_jacobian, constraints
+
 
 P = CVTParams(dt=2e-3, rho=1000.0, r_c=0.2005, r_s=0.05, J_eq=1e-8, mu=0.3, phi2_half=True)
 # N=20, m=0.002, h=0.02, e_max=0.06, Kp=5, KI=0.1 -> mN = 0.04; values below by hand from eq. (23)
@@ -48,3 +51,26 @@ def test_sensitivities_match_finite_differences_without_events():
         e = np.zeros(6); e[j] = h
         fd[:, j] = (simulate((x + e)[None], P)[0] - simulate((x - e)[None], P)[0]) / (2 * h)
     assert np.allclose(S, fd, rtol=1e-4)
+
+
+# --- Table II's start points by hand ---
+# Feasibility of Table II's four start points under the calibrated model (r_c = 0.2005 m),
+# each constraint value worked out by hand from CVT eq. (23).
+R_C = 0.2005
+# (start, the g_k that must be violated, one hand value among them: (k, g_k))
+CASES = [
+    ([13.4459, 0.0019, 0.02, 0.0826, 5.0, 0.01], {5}, (5, 0.0826 - 2.5 * 13.4459 * 0.0019)),  # p2: e_max > 2.5 mN
+    ([38, 0.0017, 0.02, 0.0636, 10.0, 1.0], {4, 8}, (4, 38 * 0.0017 - 0.0636)),             # p1: mN > e_max
+    ([28.8432, 0.0017, 0.02, 0.0550, 5.024, 0.017], set(),
+     (8, 0.020 - (R_C - np.sqrt(2) * (0.0550 + 28.8432 * 0.0017)))),                         # margin 0.033 m
+    ([30.77, 0.0017, 0.02, 0.0694, 5.121, 0.010], set(),
+     (8, 0.020 - (R_C - np.sqrt(2) * (0.0694 + 30.77 * 0.0017)))),                           # margin 0.008 m
+]
+
+
+@pytest.mark.parametrize("start, violated, hand", CASES)
+def test_table_ii_start_feasibility(start, violated, hand):
+    g = constraints(np.array(start, float)[None, :], R_C)[0]
+    assert {k + 1 for k in np.flatnonzero(g > 0)} == violated
+    k, value = hand
+    assert g[k - 1] == pytest.approx(value, rel=1e-12)

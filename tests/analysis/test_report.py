@@ -1,6 +1,10 @@
-"""`motorde stats` end to end: a small real run, and synthetic partial / faulty results."""
+"""``analysis.report`` (what `motorde stats` builds) end to end: a small real run, synthetic partial
+and faulty results, the redraw from figure_data.npz without the per-run files, and the safe write of
+RESULTS/report."""
 from __future__ import annotations
 
+import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -13,7 +17,10 @@ import yaml
 
 from motorde.analysis import figures, report
 from motorde.analysis.published import PERFORMANCE_TABLES, WILCOXON_TABLES
-from motorde.analysis.results import load_results
+from motorde.analysis.report import build_report
+from motorde.analysis.results import Experiment, load_results
+from motorde.runner.runner import run_experiment
+
 
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ["rand/1/bin", "best/1/bin", "rand/1/exp", "best/1/exp", "current-to-best/1/bin",
@@ -23,11 +30,11 @@ TABLE_NAMES = (["data_quality", "pvalue_check", "claims", "fidelity"] + [f"{t}_{
                zip(PERFORMANCE_TABLES, ("exp1", "exp2", "exp3"))] + [f"{t}_wilcoxon" for t in WILCOXON_TABLES[:2]])
 
 
-@pytest.fixture(autouse=True)
+@pytest.fixture
 def _stand_for_the_paper(monkeypatch):
-    """The small and synthetic exp1-exp4 here stand for the paper's experiments: the report compares
-    them with the paper although their settings are not the shipped ones (that check has its own
-    tests, test_paper_match.py)."""
+    """The small and synthetic exp1-exp4 of the tests that use it stand for the paper's experiments:
+    the report compares them with the paper although their settings are not the shipped ones (that
+    check has its own tests, in test_results.py)."""
     from motorde.analysis.results import Experiment
 
     monkeypatch.setattr(Experiment, "paper_match", lambda self: (self.name in ("exp1", "exp2", "exp3", "exp4"), ""))
@@ -76,22 +83,26 @@ def table(res: report.ReportResult, name: str) -> pd.DataFrame:
 
 # --- synthetic: statistics without simulation ---------------------------------------------------
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_all_pairs_better_gives_r_plus_465_and_exact_p(tmp_path):
     res = report.build_report(synthetic_results(tmp_path / "r"), figures=False, n_boot=200)
     row = table(res, "table6_wilcoxon").iloc[0]
     assert (row["R+"], row["R-"], row["p"]) == (465, 0, pytest.approx(2 / 2 ** 30))
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_claim_c1_reproduced_when_every_variant_is_better(tmp_path):
     res = report.build_report(synthetic_results(tmp_path / "r"), figures=False, n_boot=200)
     assert next(c for c in res.claims if c["claim"] == "C1")["verdict"] == "reproduced"
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_missing_exp4_leaves_c3_not_tested(tmp_path):
     res = report.build_report(synthetic_results(tmp_path / "r"), figures=False, n_boot=200)
     assert next(c for c in res.claims if c["claim"] == "C3")["verdict"] == "not tested: missing exp4 (nsga2)"
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_missing_seed_is_named_in_data_quality(tmp_path):
     r = synthetic_results(tmp_path / "r")
     df = pd.read_csv(r / "exp2" / "runs.csv")
@@ -101,6 +112,7 @@ def test_missing_seed_is_named_in_data_quality(tmp_path):
     assert dq[(dq["experiment"] == "exp2") & (dq["variant"] == "rand/1/bin")]["missing seeds"].item() == "7"
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_missing_seed_reduces_the_pairs_of_that_test(tmp_path):
     r = synthetic_results(tmp_path / "r")
     df = pd.read_csv(r / "exp2" / "runs.csv")
@@ -110,6 +122,7 @@ def test_missing_seed_reduces_the_pairs_of_that_test(tmp_path):
     assert (row["pairs"], row["unpaired / missing"]) == (29, "7")
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_diverged_runs_are_counted_and_make_worst_inf(tmp_path):
     r = synthetic_results(tmp_path / "r")
     df = pd.read_csv(r / "exp1" / "runs.csv")
@@ -122,6 +135,7 @@ def test_diverged_runs_are_counted_and_make_worst_inf(tmp_path):
     assert (t2.loc["rand/2/dir", "diverged"], t2.loc["rand/2/dir", "worst"]) == (2, np.inf)
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_nan_rows_are_counted_as_faulty(tmp_path):
     r = synthetic_results(tmp_path / "r")
     df = pd.read_csv(r / "exp1" / "runs.csv")
@@ -132,6 +146,7 @@ def test_nan_rows_are_counted_as_faulty(tmp_path):
     assert dq[(dq["experiment"] == "exp1") & (dq["variant"] == "best/1/bin")]["faulty (NaN)"].item() == 1
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_runs_csv_without_required_column_is_skipped_with_a_warning(tmp_path):
     r = synthetic_results(tmp_path / "r")
     pd.read_csv(r / "exp2" / "runs.csv").drop(columns=["mean_abs_error"]).to_csv(r / "exp2" / "runs.csv", index=False)
@@ -139,6 +154,7 @@ def test_runs_csv_without_required_column_is_skipped_with_a_warning(tmp_path):
     assert any("exp2" in w and "mean_abs_error" in w for w in res.warnings)
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_a_failing_cvt_report_is_not_hidden(tmp_path, monkeypatch):
     """A bug in the CVT report is an error of `motorde stats`, not a warning that hides it."""
     r = synthetic_results(tmp_path / "r")
@@ -151,6 +167,7 @@ def test_a_failing_cvt_report_is_not_hidden(tmp_path, monkeypatch):
         report.build_report(r, figures=False, n_boot=200)
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_cvt_claims_are_appended_to_the_claims(tmp_path, monkeypatch):
     r = synthetic_results(tmp_path / "r")
     write_synthetic(r, "cvt_mde", [{"variant": "mde", "seed": 0, "mean_abs_error": 1.0}], 1, mde_algorithms(["mde"]))
@@ -160,12 +177,14 @@ def test_cvt_claims_are_appended_to_the_claims(tmp_path, monkeypatch):
     assert "CVT1" in pd.read_csv(res.out_dir / "claims.csv")["claim"].tolist()
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_cli_missing_results_dir_exits_2_with_one_line(tmp_path):
     p = subprocess.run([sys.executable, "-m", "motorde_cli.main", "stats", str(tmp_path / "nope")],
                        capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert (p.returncode, len(p.stderr.strip().splitlines())) == (2, 1)
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_cli_empty_results_dir_exits_2(tmp_path):
     p = subprocess.run([sys.executable, "-m", "motorde_cli.main", "stats", str(tmp_path)],
                        capture_output=True, text=True, cwd=ROOT, timeout=120)
@@ -194,12 +213,14 @@ def real(tmp_path_factory):
     return res, load_results(results)
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_tables_of_absent_experiments_are_not_written(real):
     tables = real[0].out_dir / "tables"
     assert not (tables / "table5_exp4.csv").exists() and not (tables / "table8_wilcoxon.csv").exists()
     assert "exp4" in (real[0].out_dir / "REPORT.md").read_text().split("## Data quality")[-1]  # named as absent
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 @pytest.mark.parametrize("name", TABLE_NAMES)
 @pytest.mark.parametrize("ext", ["csv", "md", "tex"])
 def test_every_table_is_written_in_every_format(real, name, ext):
@@ -207,25 +228,30 @@ def test_every_table_is_written_in_every_format(real, name, ext):
     assert path.exists() and path.stat().st_size > 0
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_tex_tables_contain_a_tabular(real):
     assert r"\begin{tabular}" in (real[0].out_dir / "tables" / "table2_exp1.tex").read_text()
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_real_run_wilcoxon_uses_the_two_paired_seeds(real):
     t6 = table(real[0], "table6_wilcoxon")
     assert sorted(t6[t6["pairs"] > 0]["pairs"].unique().tolist()) == [2]
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_png_figures_are_non_blank_images(real):
     pngs = [p for p in real[0].figures if p.suffix == ".png"]
     assert pngs and all(mpimg.imread(p)[..., :3].std() > 0 for p in pngs)
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_pdf_figures_are_pdfs(real):
     pdfs = [p for p in real[0].figures if p.suffix == ".pdf"]
     assert pdfs and all(p.read_bytes()[:4] == b"%PDF" for p in pdfs)
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_rerunning_stats_rewrites_identical_files(real, tmp_path):
     # same runs -> byte-identical report (PDFs carry no creation date), so a committed report
     # changes only when the results do
@@ -237,12 +263,14 @@ def test_rerunning_stats_rewrites_identical_files(real, tmp_path):
         assert (again.out_dir / rel).read_bytes() == (first.out_dir / rel).read_bytes(), rel
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_expected_figures_exist(real):
     stems = {p.stem for p in real[0].figures}
     assert {"fig2_pareto_exp1", "fig3_velocity", "fig4_control", "boxplots_mean_abs_error",
             "parameters_best_run"} <= stems
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 @pytest.mark.parametrize("maker", ["pareto", "velocity", "control", "boxplots", "parameters"])
 def test_figure_axes_are_labelled(real, maker):
     exps = real[1]
@@ -257,21 +285,25 @@ def test_figure_axes_are_labelled(real, maker):
         figures.plt.close(fig)
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_claims_csv_lists_c1_to_c6(real):
     assert pd.read_csv(real[0].out_dir / "claims.csv")["claim"].tolist() == [f"C{i}" for i in range(1, 7)]
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_claim_verdicts_are_from_the_allowed_set(real):
     allowed = {"reproduced", "partly reproduced", "not reproduced", "reversed"}
     for v in pd.read_csv(real[0].out_dir / "claims.csv")["verdict"]:
         assert v in allowed or v.startswith("not tested: "), v
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_report_md_embeds_claims_and_figures(real):
     text = (real[0].out_dir / "REPORT.md").read_text()
     assert "## Claims" in text and "figures/fig3_velocity.png" in text
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_variants_not_run_are_named(real):
     dq = table(real[0], "data_quality")
     assert dq[(dq["experiment"] == "exp1") & (dq["variant"] == "best/1/bin")]["missing seeds"].item() == "not run"
@@ -329,6 +361,7 @@ class _Live:
                 and not u.lower().startswith(("http:", "https:", "data:image/png;base64,"))]
 
 
+@pytest.mark.usefixtures("_stand_for_the_paper")
 def test_a_report_of_hostile_names_is_inert(tmp_path):
     """Experiment folders and variant names that are Markdown links to javascript:, HTML tags,
     handlers and newlines: index.html has no script but its own sort script, no handler and no
@@ -370,3 +403,123 @@ def _file(name: str) -> str:
     from motorde.core.names import file_slug
 
     return file_slug(name)
+
+
+# --- regression: the same report without the per-run npz files ---
+# Without the per-run npz files (git-ignored, so absent on a fresh clone) `motorde stats` redraws
+# the same report from figure_data.npz: every file byte for byte, figures included.
+def _files(d: Path) -> dict[str, bytes]:
+    return {p.relative_to(d).as_posix(): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
+
+
+def test_same_report_without_the_npz_files(tmp_path, monkeypatch):
+    # the small exp1/exp4 stand for the paper's, so that Figs 2-4 are drawn (as _stand_for_the_paper)
+    monkeypatch.setattr(Experiment, "paper_match", lambda self: (True, ""))
+    results = tmp_path / "results"
+    for exp, variants in (("exp1", ["current-to-rand/1", "rand/2/dir", "oracle"]), ("exp4", ["nsga2"])):
+        cfg = yaml.safe_load((ROOT / "configs" / f"{exp}.yaml").read_text())
+        cfg["plant"]["t_final"] = 0.3
+        cfg.setdefault("metrics", {})["t_start"] = 0.1
+        run_experiment(cfg, out=str(results), seeds=2, variants=variants)
+    first = report.build_report(results, n_boot=100)
+    assert {p.stem for p in first.figures} >= {"fig2_pareto_exp1", "fig3_velocity", "fig4_control",
+                                               "parameters_best_run"}
+    assert (first.out_dir / "figure_data.npz").exists()
+    for runs in results.glob("*/runs"):
+        shutil.rmtree(runs)                        # what a clone of the repository holds
+    again = report.build_report(results, tmp_path / "again", n_boot=100)
+    assert not [w for w in again.warnings if "no data" in w], again.warnings
+    a, b = _files(first.out_dir), _files(again.out_dir)
+    assert sorted(a) == sorted(b)
+    assert [k for k in a if a[k] != b[k]] == []
+
+
+# --- regression: a smaller report never replaces RESULTS/report unless forced ---
+# `motorde stats RESULTS` without --out never replaces RESULTS/report with a report that lacks
+# some of its files (exit 2, nothing changed); --force or an explicit --out replaces it.
+def _runs(results: Path, name: str) -> None:
+    d = results / name
+    d.mkdir(parents=True)
+    e = np.linspace(0.1, 0.2, 4)
+    pd.DataFrame({"experiment": name, "algorithm": "mde", "variant": "rand/1/bin", "seed": range(4),
+                  "mean_abs_error": e, "std_abs_error": e / 2, "n_error_samples": 581, "mean_nds": 3.0,
+                  "diverged": False}).to_csv(d / "runs.csv", index=False)
+
+
+def _stats(results: Path, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "motorde_cli.main", "stats", str(results), "--quiet",
+                           "--n-boot", "100", *args], capture_output=True, text=True, cwd=ROOT, timeout=300)
+
+
+def test_a_smaller_report_is_refused_unless_forced(tmp_path):
+    results = tmp_path / "results"
+    _runs(results, "mine")
+    _runs(results, "yours")
+    build_report(results, n_boot=100)
+    before = _files(results / "report")
+    assert "tables/user_yours.csv" in before
+    shutil.rmtree(results / "yours")                       # the new report would lose user_yours.*
+    p = _stats(results)
+    assert p.returncode == 2 and "--out" in p.stderr and "--force" in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and _files(results / "report") == before
+    assert not list(results.glob(".report.building-*"))   # no scratch folder left behind
+    build_report(results, results / "report", n_boot=100)  # asked for by name
+    assert "tables/user_yours.csv" not in _files(results / "report")
+
+
+def test_force_replaces(tmp_path):
+    results = tmp_path / "results"
+    _runs(results, "mine")
+    _runs(results, "yours")
+    build_report(results, n_boot=100)
+    shutil.rmtree(results / "yours")
+    build_report(results, n_boot=100, force=True)
+    assert "tables/user_yours.csv" not in _files(results / "report")
+
+
+def _paper_folder(tmp_path: Path) -> tuple[Path, dict[str, bytes]]:
+    """A folder of someone's own: figures/, tables/, notes (a paper being written)."""
+    paper = tmp_path / "paper"
+    for name, data in (("figures/fig1.png", b"my figure"), ("tables/mine.csv", b"a,b\n1,2\n"), ("notes.txt", b"x")):
+        (paper / name).parent.mkdir(parents=True, exist_ok=True)
+        (paper / name).write_bytes(data)
+    return paper, _files(paper)
+
+
+def test_out_keeps_every_file_it_did_not_write(tmp_path, monkeypatch):
+    """`stats --out DIR` used to remove DIR/figures and DIR/tables whole and unlink REPORT.md;
+    `--out .` in a paper's folder deleted its figures. It now writes and removes only the files
+    of its manifest."""
+    from motorde.analysis.report import MANIFEST
+
+    results = tmp_path / "results"
+    _runs(results, "mine")
+    _runs(results, "yours")
+    paper, own = _paper_folder(tmp_path)
+    monkeypatch.chdir(paper)
+    build_report(results, Path("."), n_boot=100)
+    after = _files(paper)
+    assert {k: after[k] for k in own} == own and "REPORT.md" in after and "tables/user_yours.csv" in after
+    listed = json.loads((paper / MANIFEST).read_text())["files"]
+    assert set(listed) == set(after) - set(own) - {MANIFEST}
+    shutil.rmtree(results / "yours")  # the next report has fewer files: only the report's own go
+    build_report(results, Path("."), n_boot=100)
+    again = _files(paper)
+    assert {k: again[k] for k in own} == own and "tables/user_yours.csv" not in again and "REPORT.md" in again
+
+
+def test_out_never_overwrites_a_file_it_did_not_write_unless_forced(tmp_path):
+    results = tmp_path / "results"
+    _runs(results, "mine")
+    paper, own = _paper_folder(tmp_path)
+    (paper / "REPORT.md").write_text("my own report")
+    from typer.testing import CliRunner
+
+    from motorde_cli.main import app
+
+    p = CliRunner().invoke(app, ["stats", str(results), "--out", str(paper), "--quiet", "--n-boot", "100"])
+    assert p.exit_code == 2 and "REPORT.md" in p.stderr and "--force" in p.stderr, p.output
+    assert len(p.stderr.strip().splitlines()) == 1 and _files(paper) == {**own, "REPORT.md": b"my own report"}
+    build_report(results, paper, n_boot=100, force=True)
+    assert (paper / "REPORT.md").read_text() != "my own report"
+    assert {k: _files(paper)[k] for k in own} == own

@@ -1,4 +1,6 @@
-"""A researcher's own experiments end to end (issues 14 and 25): a config with a two-key sweep and a
+"""``analysis.sweeps``: a parameter sweep in the report, one table per sweep.
+
+A researcher's own experiments end to end (issues 14 and 25): a config with a two-key sweep and a
 deterministic baseline at 3 seeds beside exp1, then `stats`, `compare --by variant` and `plot
 --experiment <sweep>` through the CLI. REPORT.md and index.html open with the summary and show the
 sweep with its std, its test and the heat map; COMPARE.md marks the one-sample rows and has no
@@ -12,9 +14,11 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+from motorde.analysis import report
 from motorde.analysis.figures import title_overlaps
 from motorde.runner.runner import run_experiment
 from motorde_cli.main import app
+
 
 ROOT = Path(__file__).resolve().parents[2]
 USER = {"experiment": "mine", "seeds": 3, "plant": {"t_final": 0.3},
@@ -135,3 +139,19 @@ def test_no_title_overlaps_in_any_figure(built):
         assert f"{stem}.png" in names, stem
     assert any(n.startswith("cd_") for n in names) and any("_front_t1.5" in n for n in names)
     assert {n: b for n, b in drawn.items() if b} == {}
+
+
+# --- one table per sweep ---
+# `motorde stats` groups the points of a parameter sweep into one table.
+def test_sweep_points_are_grouped_by_swept_key(tmp_path):
+    cfg = {"experiment": "sw", "seeds": 2, "plant": {"t_final": 0.1}, "optimiser": {"G_max": 2, "engine": "numpy"},
+           "algorithms": [{"name": "mde", "variants": [{"name": "rand/1/bin", "F": 0.5}]}],
+           "sweep": {"controller.u_max": [30.0, 48.0]}}
+    run_experiment(cfg, out=str(tmp_path / "r"))
+    res = report.build_report(tmp_path / "r", figures=False, n_boot=100)
+    table = next(t for t in res.tables if t.name == "sweep_sw")
+    df = table.frame
+    assert sorted(df["controller.u_max"].tolist()) == [30.0, 48.0]
+    assert (df["runs"] == 2).all()
+    csv = pd.read_csv(res.out_dir / "tables" / "sweep_sw.csv")
+    assert len(csv) == 2
