@@ -22,9 +22,8 @@ REQUIRED_IN_CI = ("pymoo", "dask.distributed")
 #
 # Each test module is one xdist group, so it runs whole, in file order, on one worker: many
 # modules build an expensive module-scoped fixture (a batch of runs, a report, a reading study)
-# that a split module would build once per worker, and a few read state that earlier tests of
-# the module left (the fuzzers' COUNTS, test_resume's CYCLES). A module marked ``spread`` has
-# no such fixture or state; its tests are scheduled one by one, so that its long tests can run
+# that a split module would build once per worker. A module marked ``spread`` has no such
+# fixture; its tests are scheduled one by one, so that its long tests can run
 # on both workers at once. The modules whose tests start two processes of their own (loky
 # workers, two `motorde run`) share the group "spawns_workers": they run one after another on
 # one worker, so at most three processes compute at once on two cores (their timing margins,
