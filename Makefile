@@ -5,10 +5,11 @@ PY     := $(VENV)/bin/python
 MOTORDE := $(VENV)/bin/motorde
 STAMP  := $(VENV)/.motorde-installed
 # numba's machine code for every kernel signature, compiled once at install time (and again after
-# a kernel file changes) into motorde/kernels/__pycache__ (or $$NUMBA_CACHE_DIR), so that the first
-# run does not spend ~15 s compiling; see motorde/kernels/warm.py and docs/performance.md
+# a kernel file changes) into motorde/kernels/__pycache__/numba/<hash of the kernel sources> (or
+# $$NUMBA_CACHE_DIR/<hash>), so that the first run does not spend ~15 s compiling; see
+# motorde/kernels/warm.py, motorde/kernels/cache.py and docs/performance.md
 WARM   := $(VENV)/.motorde-kernels-warm
-KERNEL_SOURCES := $(wildcard motorde/kernels/*.py)
+KERNEL_SOURCES := $(wildcard motorde/kernels/*.py motorde/kernels/*/*.py)
 JOBS   ?= -1
 RESULTS ?= results
 # make reproduce SET="key=value ...": --set overrides for every config (e.g. optimiser.index_sampler=argsort)

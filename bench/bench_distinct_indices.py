@@ -30,7 +30,7 @@ from numba import njit
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # _common, when run as a script
 from _common import BENCH_JSON, machine, merge_json  # noqa: E402
 
-from motorde.kernels import dc_kernels as K  # noqa: E402
+from motorde.kernels import dc as K  # noqa: E402
 
 
 def _looped(kernel):

@@ -7,7 +7,7 @@ configs/exp4.yaml as configured (NP = 25, G_max = 50, no memory), run 0 of its b
 engines in the same process, after a warm-up that loads the JIT cache:
 
 * compiled: ``optimiser.engine: numba``, the whole on-line loop in one call
-  (``dc_kernels.run_closed_loop_moo``); median / min / max over ``--repeats`` runs;
+  (``dc.loop.run_closed_loop_moo``); median / min / max over ``--repeats`` runs;
 * baseline: the engine before it, ``closed_loop(..., whole_run=False)``: the numpy NSGA-II / PSO
   in the Python loop around the compiled window problem (``--baseline-repeats`` runs);
 * numpy: the reference, one run (the slow one; ``--no-numpy`` skips it).

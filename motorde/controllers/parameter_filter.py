@@ -13,7 +13,7 @@ unfiltered), ``zero`` blends the first choice with p_bar = 0 of Algorithm 1 line
 
 Both numpy paths use :func:`eq28_filter`: the closed loop for the applied parameters
 (``families.dc_motor.loop``) and the window problem for the control a candidate would produce
-(``problems.dc_window``, g1/g2). The compiled twin is ``kernels.dc_kernels.eq28_filter``.
+(``problems.dc_window``, g1/g2). The compiled twin is ``kernels.dc.control.eq28_filter``.
 """
 from __future__ import annotations
 

@@ -4,7 +4,7 @@
 ``("ema", "two_tap", "none")`` (usable as a schema ``choices`` and with ``.index``), and
 ``FILTER_KINDS.two_tap == "two_tap"``, so code that branches on an option names it through its
 list: a misspelt or removed value fails at import instead of never matching. The position of a
-value is its integer code wherever compiled code needs one (see ``motorde.kernels.dc_kernels``).
+value is its integer code wherever compiled code needs one (see ``motorde.kernels.dc.codes``).
 """
 from __future__ import annotations
 

@@ -11,7 +11,7 @@ here, never from a CPU-dispatched numpy loop:
 * ``power``: the C library's ``pow`` (``np.float_power``, whose float64 loop is plain ``pow`` on
   every CPU), except the exponents -1, 0, 0.5, 1 and 2, where it is the exact IEEE operation
   numpy's ``ndarray ** float`` uses (reciprocal, ones, sqrt, copy, square). Its compiled twin is
-  ``kernels.dc_kernels.np_scalar_power``.
+  ``kernels.dc.scalar.np_scalar_power``.
 * ``sin``, ``cos``, ``arctan2`` (the ZDT3 and TNK benchmarks): the C library's, through the
   numba-compiled ufuncs of ``kernels.libm`` (this package imports nothing of the project).
 

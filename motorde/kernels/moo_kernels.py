@@ -9,13 +9,11 @@ kernel                      numpy reference
 ``crowding_finite``         the per-objective loop of ``optimisers.nsga2.crowding_distance``
 ==========================  ==========================================================
 
-Both return the reference's integers and floats (``tests/families/dc_motor/test_exp4_engines.py``). They
-are defined in ``dc_kernels``, beside the whole-run engine whose crowding distance they share,
-because numba's on-disk cache (``cache=True``) only checks the timestamp of the file a function is
-defined in: compiled code calling into another file could keep stale machine code.
+Both return the reference's integers and floats (``tests/families/dc_motor/test_exp4_engines.py``).
+They are defined in ``dc.nsga2``, beside the whole-run NSGA-II whose crowding distance they share.
 """
 from __future__ import annotations
 
-from motorde.kernels.dc_kernels import crowding_finite, nondominated_rank
+from motorde.kernels.dc.nsga2 import crowding_finite, nondominated_rank
 
 __all__ = ["crowding_finite", "nondominated_rank"]

@@ -3,27 +3,26 @@
 ``python -m motorde.kernels.warm`` (run by ``make venv``): each compiled entry point is called
 once on tiny inputs with exactly the argument types its callers pass (checked by
 ``tests/kernels/test_kernel_warmup.py``, which fails if a real run still compiles something
-after warming). The machine code goes to numba's cache: ``$NUMBA_CACHE_DIR`` when set, otherwise
-the ``__pycache__`` folder beside each kernel file (``motorde/kernels/__pycache__/*.nbi, *.nbc``).
-numba keys that cache on the source file's modification time and size, so editing a kernel file
-(or a fresh clone, which sets new times) invalidates it: warm again after such a change.
+after warming). The machine code goes to numba's cache, in a directory keyed on a hash of every
+source file of ``motorde.kernels`` (``kernels.cache``): ``$NUMBA_CACHE_DIR/<key>`` when the
+variable is set, otherwise ``motorde/kernels/__pycache__/numba/<key>``. Editing any kernel file
+gives a new key, and so does nothing else; within a key numba also checks each file's time and
+size, so a fresh clone compiles once: warm again after such a change.
 
 This module imports nothing of the project outside ``motorde.kernels``.
 """
 from __future__ import annotations
 
-import os
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 
 def warm_dc() -> None:
-    """``dc_kernels.run_closed_loop`` (the whole DC-motor run, on the inline stream and on the
+    """``dc.loop.run_closed_loop`` (the whole DC-motor run, on the inline stream and on the
     Generator) and ``evaluate_window`` as the Exp 4 window problem calls it."""
-    from motorde.kernels import dc_kernels as K
+    from motorde.kernels import dc as K
 
     n, nw, NP = 6, 2, 5
     iopt = np.zeros(K.N_IOPT, np.int64)
@@ -54,10 +53,10 @@ def warm_dc() -> None:
 
 
 def warm_moo() -> None:
-    """Exp 4: ``dc_kernels.run_closed_loop_moo`` (NSGA-II and PSO, the whole run; one signature
+    """Exp 4: ``dc.loop.run_closed_loop_moo`` (NSGA-II and PSO, the whole run; one signature
     serves both) as ``families.dc_motor.fast`` calls it, and the ranking kernels of
     ``optimisers.nsga2`` with engine "numba" (the Python-loop baseline)."""
-    from motorde.kernels import dc_kernels as K
+    from motorde.kernels import dc as K
     from motorde.kernels import moo_kernels as M
 
     J = np.array([[1.0, 2.0], [2.0, 1.0], [3.0, 3.0]])
@@ -113,10 +112,10 @@ WARMERS = {"dc": warm_dc, "moo": warm_moo, "cvt": warm_cvt, "libm": warm_libm}
 
 
 def cache_location() -> str:
-    """Where numba writes the machine code of these kernels."""
-    from numba.core.config import CACHE_DIR
+    """Where numba writes the machine code of these kernels (``kernels.cache``)."""
+    from numba.core import config
 
-    return CACHE_DIR or str(Path(__file__).resolve().parent / "__pycache__")
+    return config.CACHE_DIR
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -126,8 +125,7 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         WARMERS[name]()
         print(f"motorde kernels: {name} ready ({time.perf_counter() - t0:.1f} s)")
-    print(f"motorde kernels: numba cache in {cache_location()} "
-          f"({time.perf_counter() - t_all:.1f} s; NUMBA_CACHE_DIR={os.environ.get('NUMBA_CACHE_DIR', 'unset')})")
+    print(f"motorde kernels: numba cache in {cache_location()} ({time.perf_counter() - t_all:.1f} s)")
     return 0
 
 

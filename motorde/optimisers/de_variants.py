@@ -17,7 +17,7 @@ import numpy as np
 from motorde.core.choices import choices
 
 # The option lists of this module; a value's position is its code in the numba kernel
-# (``kernels.dc_kernels.MUT_*``, ``CROSS_*``, ``BH_*``).
+# (``kernels.dc.codes.MUT_*``, ``CROSS_*``, ``BH_*``).
 MUTATIONS = choices("Mutations", "rand_1 best_1 current_to_rand_1 current_to_best_1 rand_2_dir")
 CROSSOVERS = choices("Crossovers", "bin exp none")
 BOUNDS_HANDLING = choices("BoundsHandling", "constraint clip reflect resample")
@@ -73,7 +73,7 @@ def distinct_indices_sequential(n_pop: int, k: int, rng: np.random.Generator) ->
 
 
 # optimiser.index_sampler: how the distinct indices r1 != r2 != r3 (!= r4) != i are drawn; a
-# value's position is its code in the numba kernel (``kernels.dc_kernels.SAMPLER_*``)
+# value's position is its code in the numba kernel (``kernels.dc.codes.SAMPLER_*``)
 INDEX_SAMPLERS = choices("IndexSamplers", "sequential argsort")
 _SAMPLE: dict[str, Callable] = {INDEX_SAMPLERS.sequential: distinct_indices_sequential,
                                 INDEX_SAMPLERS.argsort: distinct_indices_argsort}

@@ -63,7 +63,7 @@ from motorde.optimisers.nsga2 import crowding_distance
 from motorde.optimisers.pareto import dominates
 from motorde.optimisers.selection import CONSTRAINT_HANDLING, merge
 
-# the readings of [32] (module docstring); positions are the kernel's codes (dc_kernels.FORM_* ...)
+# the readings of [32] (module docstring); positions are the kernel's codes (dc.codes.FORM_* ...)
 FORMS = choices("PsoForms", "constriction inertia")
 TOPOLOGIES = ("global", "ring")  # a plain tuple: "global" is a keyword, no named-tuple field
 LEADERS = choices("PsoLeaders", "archive best")

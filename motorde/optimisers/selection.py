@@ -13,7 +13,7 @@ SURVIVAL = ("pareto", "j1")
 # constrained_domination, Deb et al. 2002 Sec. V (feasible first, smaller violation, Pareto
 # dominance; two mutually non-dominated candidates are equal); feasibility_rules, the paper's
 # Sec. III.B.2 / Algorithm 2 (the same, and a fair coin between two mutually non-dominated ones).
-# Positions are the kernel's codes (kernels.dc_kernels.CH_*).
+# Positions are the kernel's codes (kernels.dc.codes.CH_*).
 CONSTRAINT_HANDLING = choices("ConstraintHandling", "constrained_domination feasibility_rules")
 
 

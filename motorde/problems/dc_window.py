@@ -199,7 +199,7 @@ class DCWindowProblem:
         self._kernel_args: tuple | None = None  # built on the first numba evaluation
 
     def _numba_args(self) -> tuple:
-        """The window and control-context arguments of ``dc_kernels.evaluate_window``.
+        """The window and control-context arguments of ``dc.window.evaluate_window``.
 
         Built once per problem (a window is evaluated 1 + G_max times): contiguous float
         arrays and option codes in the kernel's order. (0, .) arrays stand for "no window
@@ -227,7 +227,7 @@ class DCWindowProblem:
         """J and G from the compiled ``evaluate_window`` (tested against the numpy path to rtol
         1e-12 on J, bit for bit on G). Its violation/feasibility outputs are dropped so that
         ``core.problem.violation`` stays the single definition every optimiser sees."""
-        from motorde.kernels.dc_kernels import N_CON, evaluate_window
+        from motorde.kernels.dc import N_CON, evaluate_window
 
         P = np.ascontiguousarray(X, dtype=float)
         n = P.shape[0]

@@ -1,5 +1,5 @@
 """``core.portable.power`` is the C library's pow beyond numpy's exact special exponents, and its
-compiled twin ``dc_kernels.np_scalar_power`` gives the same floats (so reference and kernel agree
+compiled twin ``dc.scalar.np_scalar_power`` gives the same floats (so reference and kernel agree
 on every CPU, where np.power's loop is chosen by CPU)."""
 import math
 
@@ -8,7 +8,7 @@ import pytest
 from numba import njit
 
 from motorde.core.portable import power
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 
 EXPONENTS = [-21.0, 1.0 / 21.0, 21.0, 2.0, 0.5, 1.0, 0.0, -1.0, 3.7, 1.0 / 3.0, -1.5]
 

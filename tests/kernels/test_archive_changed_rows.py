@@ -9,7 +9,7 @@ functions of X, as on one window.
 import numpy as np
 import pytest
 
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 
 
 def _table(rng, n_points: int):

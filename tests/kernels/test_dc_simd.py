@@ -10,7 +10,7 @@ import pytest
 from motorde.families.dc_motor import loop as dm
 from motorde.families.dc_motor.fast import fast_closed_loop
 from motorde.core.schema import resolve
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 
 LOWER = np.array([0.0, 0.0, 0.0, 0.0, 0.0, -150.0])
 UPPER = np.array([2.0, 1200.0, 5.0, 100.0, 10.0, 150.0])

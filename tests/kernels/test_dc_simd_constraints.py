@@ -12,7 +12,7 @@ multiple of the vector width, and more than one chunk (CHUNK = 32).
 import numpy as np
 import pytest
 
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 
 LOWER = np.array([0.0, 0.0, 0.0, 0.0, 0.0, -150.0])
 UPPER = np.array([2.0, 1200.0, 5.0, 100.0, 10.0, 150.0])

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 from motorde.optimisers import de_variants as dv
 
 _U64 = (1 << 64) - 1

@@ -18,12 +18,12 @@ PROBE = r"""
 import json
 import numpy as np
 import yaml
-from motorde.kernels import dc_kernels, moo_kernels, warm
+from motorde.kernels import dc, moo_kernels, warm
 from motorde.kernels import cvt as cvt_kernels
 
 def signatures():
     out = {}
-    for mod in (dc_kernels, moo_kernels, cvt_kernels):
+    for mod in (dc, moo_kernels, cvt_kernels):
         for name, obj in vars(mod).items():
             if hasattr(obj, "signatures") and hasattr(obj, "py_func"):
                 out[f"{mod.__name__}.{name}"] = {str(s) for s in obj.signatures}

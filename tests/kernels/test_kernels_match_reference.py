@@ -20,7 +20,7 @@ from motorde.controllers.inverse_dynamics import ACCELERATION_ESTIMATES
 from motorde.core.problem import Population, violation
 from motorde.core.schema import resolve
 from motorde.families.dc_motor import loop as dm
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 from motorde.families.dc_motor.fast import fast_closed_loop
 from motorde.optimisers import de_variants as dv
 from motorde.optimisers.archive import update_archive

@@ -1,4 +1,4 @@
-"""The compiled NSGA-II of Exp 4 (``dc_kernels``) against ``optimisers.nsga2``, kernel by kernel.
+"""The compiled NSGA-II of Exp 4 (``kernels.dc.nsga2``) against ``optimisers.nsga2``, kernel by kernel.
 
 Every comparison is exact (``np.array_equal``): the kernels draw the Generator's numbers in the
 reference's order (on its PCG64 state) and compute the reference's expressions element by
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from motorde.core.problem import Population
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 from motorde.optimisers import nsga2
 
 NP = 30

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 
 
 @njit(cache=False)

@@ -1,4 +1,4 @@
-"""The inline PCG64 stream of ``dc_kernels`` is numpy's Generator, number for number.
+"""The inline PCG64 stream of ``kernels.dc.rng`` is numpy's Generator, number for number.
 
 The SIMD engine draws through ``draw_double`` / ``draw_index`` on a (6,) state array instead of
 calling the Generator; every random number of a run must be the one the Generator gives, and
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 
 
 @njit(cache=False)

@@ -1,11 +1,11 @@
-"""The compiled PSO of Exp 4 (``dc_kernels``) against ``optimisers.pso``: the leader choice and the
+"""The compiled PSO of Exp 4 (``kernels.dc.pso``) against ``optimisers.pso``: the leader choice and the
 leader archive's truncation, exactly (the velocity update and the personal bests are checked in
 whole runs, tests/families/dc_motor/test_exp4_whole_run.py)."""
 import numpy as np
 import pytest
 
 from motorde.core.problem import Population
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 from motorde.optimisers import pso
 
 NP = 25

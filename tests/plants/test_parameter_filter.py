@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from motorde.controllers.parameter_filter import FILTER_KINDS, eq28_filter, filter_state
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 
 
 def run_filter_numpy(kind: str, raw: np.ndarray, alpha: float) -> np.ndarray:

@@ -2,7 +2,7 @@
 "mde", "nsga2" and "pso".
 
 :func:`encode_options` maps the resolved config onto the integer/float option codes of
-:mod:`motorde.kernels.dc_kernels` (and :func:`encode_moo_options` NSGA-II's / PSO's params onto
+:mod:`motorde.kernels.dc` (and :func:`encode_moo_options` NSGA-II's / PSO's params onto
 its settings array); :func:`fast_closed_loop` draws the measurement noise, calls the whole-run
 kernel and builds the same :class:`~motorde.families.dc_motor.result.ClosedLoopResult` (row keys,
 array names and shapes) as the numpy reference, through the same ``summarise_run``.
@@ -21,7 +21,7 @@ engine therefore see the same random numbers; their trajectories separate only w
 last-bit difference of J1/J2 (einsum's summation order) flips a comparison. For NSGA-II and PSO
 the kernel's result is the one of the numpy optimisers on the numba-evaluated window problem
 (``dc_motor.closed_loop(..., whole_run=False)``), bit for bit: both take their powers from the C
-library's pow (``core.portable.power``, ``dc_kernels.np_scalar_power``), never from numpy's
+library's pow (``core.portable.power``, ``dc.scalar.np_scalar_power``), never from numpy's
 CPU-dispatched loop.
 """
 from __future__ import annotations
@@ -38,7 +38,7 @@ from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
 from motorde.families.dc_motor.options import (CONSTRAINT_U, CONSTRAINT_U_OVER, DECISION_SETS, NDS_COUNTS, SEED_PREVIOUS,
                                            TIMINGS)
 from motorde.families.dc_motor.result import ClosedLoopResult, summarise_run
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 from motorde.optimisers import de_variants as dv
 from motorde.optimisers import pso
 from motorde.optimisers.decision import DECISION_RULES, RANKINGS
@@ -93,7 +93,7 @@ MOO_CODED: dict[str, tuple[tuple[str, ...], int, str]] = {
 
 
 def encode_options(cfg: dict, variant: dict | None) -> tuple[np.ndarray, np.ndarray]:
-    """(iopt (N_IOPT,) int64, fopt (N_FOPT,) float64) for :func:`dc_kernels.run_closed_loop`;
+    """(iopt (N_IOPT,) int64, fopt (N_FOPT,) float64) for :func:`dc.loop.run_closed_loop`;
     ``variant`` None (NSGA-II, PSO): the DE variant's slots stay 0."""
     pl, ct, wn, o, mm, dc, fl = (cfg[k] for k in ("plant", "controller", "window", "optimiser", "memory",
                                                   "decision", "filter"))
@@ -141,7 +141,7 @@ def encode_options(cfg: dict, variant: dict | None) -> tuple[np.ndarray, np.ndar
 
 
 def encode_moo_options(cfg: dict, algorithm: str, params: dict) -> np.ndarray:
-    """mopt (N_MOPT,) float64 for :func:`dc_kernels.run_closed_loop_moo`: the settings the registry
+    """mopt (N_MOPT,) float64 for :func:`dc.loop.run_closed_loop_moo`: the settings the registry
     gives ``nsga2.nsga2_optimise`` / ``pso.pso_optimise`` (its dataclass defaults where ``params``
     is silent), the nulls resolved as the optimisers do: p_m = 1 / D, n_leaders = NP, no v_max
     limit (encoded as 0)."""

@@ -25,7 +25,7 @@ optimiser.tie_rule, optimiser.survival ``optimisers.selection.TIE_RULES, SURVIVA
 Adding a reading option (or a value to one): define or extend its list in its home, use it as
 the schema's ``choices`` (``dc_motor.SCHEMA``) and branch on it in the numpy reference; then
 either give it a kernel code (an ``I_*`` slot and ``<PREFIX>_<VALUE>`` constants in
-``kernels/dc_kernels.py``, a row of ``dc_motor_fast.KERNEL_CODED``, the branch in the kernel)
+``kernels/dc/codes.py``, a row of ``dc_motor_fast.KERNEL_CODED``, the branch in the kernel)
 or say in ``dc_motor_fast.ENCODED_IN_PYTHON`` what it becomes instead.
 ``tests/families/dc_motor/test_dc_option_codes.py`` fails until one of the two is done.
 """

@@ -16,7 +16,7 @@ from motorde.families.dc_motor import loop as dm
 from motorde.families.dc_motor.fast import (ENCODED_IN_PYTHON, KERNEL_CODED, MOO_CODED, VARIANT_CODED,
                                                 encode_moo_options, encode_options)
 from motorde.core.schema import Field, resolve
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 from motorde.optimisers import de_variants as dv
 
 CTR = {"name": "current-to-rand/1", "F": 0.5, "K": 0.4}

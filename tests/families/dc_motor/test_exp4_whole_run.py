@@ -1,4 +1,4 @@
-"""Exp 4 compiled whole (``dc_kernels.run_closed_loop_moo``) against the engine it replaces.
+"""Exp 4 compiled whole (``dc.loop.run_closed_loop_moo``) against the engine it replaces.
 
 The reference is ``dc_motor.closed_loop(..., whole_run=False)``: the numpy NSGA-II / PSO in the
 Python on-line loop around the compiled window problem (today's results/exp4). The compiled run

@@ -11,7 +11,7 @@ import pytest
 from motorde.core.schema import resolve
 from motorde.families.dc_motor import loop as dc_motor
 from motorde.families.dc_motor.online import solve_window
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 from tests.helpers import RecordingOptimiser, TableProblem, member_rows, memory_of, online_settings
 
 ORDER = np.random.default_rng(42).permutation(20)

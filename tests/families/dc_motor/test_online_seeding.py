@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from motorde.families.dc_motor.online import solve_window
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 from tests.helpers import RecordingOptimiser, TableProblem, member_rows, memory_of, online_settings
 
 ORDER = np.random.default_rng(42).permutation(20)      # memory position -> i
