@@ -1,17 +1,21 @@
 """Benchmark: one DC-motor closed-loop run, numba engine vs the numpy reference.
 
-Usage: ``python bench/bench_dc_motor.py [--repeats 7] [--quick] [--no-compile] [--no-scaling]``
+Usage: ``python bench/bench_dc_motor.py [--repeats 7] [--baseline-ref bench-baseline-1] [--quick]
+[--no-compile] [--no-scaling]``
 
-Measured in the same process (same machine load):
+Measured side by side (same machine load):
 
 * the numba engine ("simd": the optimiser stream drawn inline, the population evaluated in
   lockstep), the same engine on the index sampler before issue 26 ("argsort":
   ``optimiser.index_sampler: argsort``, the NP x NP uniform block, another random stream) and the
-  engine before round 2 ("baseline": ``fast_closed_loop(baseline=True)``, the Generator called per
-  draw, candidates one by one), exp1 defaults (current-to-rand/1, F = 0.5, K = 0.4), full horizon
-  t_f = 3 s, after JIT warm-up: ``--repeats`` runs of each, alternating baseline / argsort / simd
-  so that all see the same load; median / min / max, CPU time, their ratios, and whether the
-  baseline's and the simd engine's results are identical (they must be: same sampler);
+  speed baseline ("baseline"): the same run on the project at the git ref ``--baseline-ref``
+  (default the annotated tag ``bench-baseline-1``, the commit before the older engines were
+  retired), exported with ``git archive`` into a folder of the temp dir (kept, with its own
+  numba cache, for the next bench) and run in a subprocess per repeat (``--baseline-ref none``
+  skips it). exp1 defaults (current-to-rand/1, F = 0.5, K = 0.4), full horizon t_f = 3 s, after
+  JIT warm-up: ``--repeats`` runs of each, alternating baseline / argsort / simd so that all see
+  the same load; median / min / max, CPU time, their ratios, and whether the baseline's and the
+  simd engine's results are identical (they must be, while the ref reproduces today's runs);
 * the numpy engine on the same run, once (``--quick``: a t_f = 0.6 s run, scaled up by the ratio
   of windows, which is stated in the output);
 * the ratio numpy / simd and the evaluations per second of each;
@@ -28,23 +32,28 @@ key, write back, so other benchmarks keep theirs).
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # _common, when run as a script
-from _common import BENCH_JSON, merge_json, probe_in_fresh_interpreters  # noqa: E402
+from _common import BENCH_JSON, ROOT, merge_json, probe_in_fresh_interpreters  # noqa: E402
 
 from motorde.core.schema import resolve  # noqa: E402
 from motorde.families.dc_motor import loop as dm  # noqa: E402
-from motorde.families.dc_motor.fast import fast_closed_loop  # noqa: E402
 VARIANT = {"name": "current-to-rand/1", "F": 0.5, "K": 0.4}
 BASE_SEED = 2017
 SEED = 0  # a run that does not diverge with the defaults, so it covers all 590 windows
 TARGET_S = 0.1  # issues 15 and 26: one Exp 1 run on one core (issue 6 asked for 0.5 s)
+# the speed baseline (issue 22): an annotated tag on main before the DC kernels were split and their
+# older engines retired; its default engine is the one this one must not be slower than
+BASELINE_REF = "bench-baseline-1"
 
 _COMPILE_PROBE = r"""
 import json, time
@@ -67,8 +76,51 @@ def _cfg(engine: str, **sections) -> dict:
     return cfg
 
 
-def _run_baseline(cfg: dict, algorithm: str, variant: dict, seed: int, base_seed: int):
-    return fast_closed_loop(cfg, algorithm, variant, seed, base_seed, baseline=True)
+# one timed run of the DC loop on another tree (the baseline ref), after a warm-up run that loads
+# its numba cache: the API that every ref since the whole-run engine has (dm.closed_loop)
+_REF_PROBE = r"""
+import json, sys, time
+from motorde.core.schema import resolve
+from motorde.families.dc_motor import loop as dm
+variant, seed, base_seed = json.loads(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+def cfg(**sections):
+    c = resolve(dm.SCHEMA, sections)
+    c["optimiser"]["engine"] = "numba"
+    return c
+dm.closed_loop(cfg(plant={"t_final": 0.1}), "mde", variant, 0, 1)
+c0, t0 = time.process_time(), time.perf_counter()
+res = dm.closed_loop(cfg(), "mde", variant, seed, base_seed)
+wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+row = {k: v for k, v in res.row.items() if k != "wall_seconds" and isinstance(v, (int, float, str, bool))}
+print(json.dumps({"wall": wall, "cpu": cpu, "row": row}))
+"""
+
+
+class RefTree:
+    """The project at a git ref, exported into ``<tmp>/motorde-bench-<commit>`` (kept between
+    benches, with its numba cache in ``.numba-cache`` there) and run in fresh interpreters."""
+
+    def __init__(self, ref: str):
+        git = ["git", "-C", str(ROOT)]
+        self.commit = subprocess.run(git + ["rev-parse", "--verify", f"{ref}^{{commit}}"], capture_output=True,
+                                     text=True, check=True).stdout.strip()
+        self.ref = ref
+        self.dir = Path(tempfile.gettempdir()) / f"motorde-bench-{self.commit[:12]}"
+        self.env = {**os.environ, "PYTHONPATH": str(self.dir), "NUMBA_CACHE_DIR": str(self.dir / ".numba-cache")}
+        if not (self.dir / "motorde").is_dir():
+            tmp = Path(tempfile.mkdtemp(prefix="motorde-bench-export-"))
+            archive = subprocess.run(git + ["archive", "--format=tar", self.commit, "motorde"], capture_output=True,
+                                     check=True).stdout
+            subprocess.run(["tar", "-x", "-C", str(tmp)], input=archive, check=True)
+            tmp.replace(self.dir)
+        # compiles on the first bench of this ref (minutes), loads the cache afterwards
+        subprocess.run([sys.executable, "-m", "motorde.kernels.warm"], cwd=self.dir, env=self.env, check=True,
+                       capture_output=True)
+
+    def run(self, seed: int) -> dict:
+        p = subprocess.run([sys.executable, "-c", _REF_PROBE, json.dumps(VARIANT), str(seed), str(BASE_SEED)],
+                           cwd=self.dir, env=self.env, capture_output=True, text=True, check=True)
+        return json.loads(p.stdout.strip().splitlines()[-1])
 
 
 def _one(run, cfg: dict, seed: int, times: list, cpu: list, rows: list):
@@ -101,19 +153,33 @@ def _timed_runs(cfg: dict, repeats: int, seed: int = SEED, run=dm.closed_loop) -
     return _figures(times, cpu, rows, res)
 
 
-def _side_by_side(cfg: dict, repeats: int) -> tuple[dict, dict, dict, bool]:
-    """Baseline, argsort and simd engine alternately, ``repeats`` times each; -> (baseline, argsort,
-    simd, baseline identical to simd)."""
+def _side_by_side(cfg: dict, repeats: int, ref: RefTree | None) -> tuple[dict | None, dict, dict, bool | None]:
+    """The baseline ref (when given), argsort and simd engine alternately, ``repeats`` times each;
+    -> (baseline, argsort, simd, baseline's row identical to simd's)."""
     old = {**cfg, "optimiser": {**cfg["optimiser"], "index_sampler": "argsort"}}
-    engines = (("baseline", _run_baseline, cfg), ("argsort", dm.closed_loop, old), ("simd", dm.closed_loop, cfg))
-    acc = {name: ([], [], []) for name, _, _ in engines}
+    engines = (("argsort", old), ("simd", cfg))
+    acc = {name: ([], [], []) for name, _ in engines}
     last = {}
+    ref_wall, ref_cpu, ref_rows = [], [], []
     for _ in range(repeats):
-        for name, run, c in engines:
-            last[name] = _one(run, c, SEED, *acc[name])
-    same = all(np.array_equal(last["baseline"].arrays[k], last["simd"].arrays[k], equal_nan=True)
-               for k in last["baseline"].arrays)
-    return (*(_figures(*acc[n], last[n]) for n, _, _ in engines), same)
+        if ref is not None:
+            r = ref.run(SEED)
+            ref_wall.append(r["wall"])
+            ref_cpu.append(r["cpu"])
+            ref_rows.append(r["row"])
+        for name, c in engines:
+            last[name] = _one(dm.closed_loop, c, SEED, *acc[name])
+    base = same = None
+    if ref is not None:
+        t = np.asarray(ref_wall)
+        n_eval = ref_rows[-1]["n_evaluations"]
+        base = {"median_s": float(np.median(t)), "min_s": float(t.min()), "max_s": float(t.max()),
+                "cpu_median_s": float(np.median(ref_cpu)), "repeats": repeats, "n_evaluations": int(n_eval),
+                "evals_per_s": float(n_eval / np.median(t)), "us_per_eval": float(1e6 * np.median(t) / n_eval),
+                "ref": ref.ref, "commit": ref.commit}
+        mine = {k: v for k, v in last["simd"].row.items() if k in ref_rows[-1]}
+        same = json.loads(json.dumps(mine)) == ref_rows[-1]
+    return base, *(_figures(*acc[n], last[n]) for n, _ in engines), same
 
 
 def _compile_times() -> dict:
@@ -140,6 +206,8 @@ def _scaling(repeats: int) -> list[dict]:
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--baseline-ref", default=BASELINE_REF,
+                    help="git ref whose DC engine is the speed baseline ('none': no baseline)")
     ap.add_argument("--quick", action="store_true", help="numpy reference on t_f = 0.6 s, scaled up")
     ap.add_argument("--no-compile", action="store_true", help="skip the cold/warm JIT subprocesses")
     ap.add_argument("--no-scaling", action="store_true")
@@ -149,11 +217,11 @@ def main(argv: list[str] | None = None) -> dict:
     load0 = list(os.getloadavg())  # the machine is shared: record how busy it was
     # warm-up: compile (or load from cache) before anything is timed
     dm.closed_loop(_cfg("numba", plant={"t_final": 0.1}), "mde", VARIANT, 0, 1)
-    _run_baseline(_cfg("numba", plant={"t_final": 0.1}), "mde", VARIANT, 0, 1)
+    ref_tree = None if args.baseline_ref == "none" else RefTree(args.baseline_ref)
 
-    base, old, fast, identical = _side_by_side(_cfg("numba"), args.repeats)
-    simd_ratio = base["median_s"] / fast["median_s"]
-    simd_cpu_ratio = base["cpu_median_s"] / fast["cpu_median_s"]
+    base, old, fast, identical = _side_by_side(_cfg("numba"), args.repeats, ref_tree)
+    simd_ratio = base["median_s"] / fast["median_s"] if base else None
+    simd_cpu_ratio = base["cpu_median_s"] / fast["cpu_median_s"] if base else None
     sampler_ratio = old["median_s"] / fast["median_s"]
     sampler_cpu_ratio = old["cpu_median_s"] / fast["cpu_median_s"]
     if args.quick:
@@ -175,10 +243,14 @@ def main(argv: list[str] | None = None) -> dict:
     print(f"{'engine':<8}{'median s':>10}{'min s':>9}{'max s':>9}{'cpu s':>9}{'reps':>6}{'evals':>9}"
           f"{'evals/s':>12}{'us/eval':>9}")
     for name, r in (("simd", fast), ("argsort", old), ("baseline", base), ("numpy", ref)):
+        if r is None:
+            continue
         print(f"{name:<8}{r['median_s']:>10.3f}{r['min_s']:>9.3f}{r['max_s']:>9.3f}{r['cpu_median_s']:>9.3f}"
               f"{r['repeats']:>6}{r['n_evaluations']:>9}{r['evals_per_s']:>12.0f}{r['us_per_eval']:>9.3f}")
     print(f"numpy: {ref['note']}")
-    print(f"speed-up baseline/simd: x{simd_ratio:.2f} wall, x{simd_cpu_ratio:.2f} cpu; identical results: {identical}")
+    if base:
+        print(f"speed-up baseline/simd (baseline: {base['ref']}, {base['commit'][:12]}, in a subprocess): "
+              f"x{simd_ratio:.2f} wall, x{simd_cpu_ratio:.2f} cpu; identical results: {identical}")
     print(f"speed-up argsort/simd (the index sampler before issue 26): x{sampler_ratio:.2f} wall, "
           f"x{sampler_cpu_ratio:.2f} cpu (target x1.6)")
     print(f"speed-up numpy/simd: x{ratio:.1f} wall, x{cpu_ratio:.1f} cpu")

@@ -7,14 +7,13 @@ loop (so no Python call overhead is in the figure), ``--repeats`` times:
 
 * ``sequential``: ``distinct_indices_sequential`` on the inline PCG64 state, k bounded integer
   draws per member (``optimiser.index_sampler: sequential``, the default);
-* ``seq-generator``: the same sampler calling the Generator per draw (the baseline engine's);
 * ``lanes``: ``distinct_indices_lanes``, the argsort sampler's NP x NP block with its rows drawn in
   lockstep (``index_sampler: argsort``, what the engine ran before issue 26);
-* ``serial``: ``distinct_indices_pcg``, the argsort block one draw after the other on the inline
-  PCG64 state (the engine's kernel before the lanes);
-* ``generator``: ``distinct_indices`` calling the Generator per draw (the argsort baseline's).
+* ``rows``: ``distinct_indices``, the same block row by row, one draw after the other (argsort
+  beyond NP = 2048, and the loop the lanes are tested against).
 
-The kernels of each sampler give the same indices from the same stream, which is checked first.
+Every kernel gives the indices of its sampler's numpy reference from the same stream, and leaves
+the same state, which is checked first.
 Figures (us per call) are merged into ``results/bench.json`` under the key ``"distinct_indices"``.
 """
 from __future__ import annotations
@@ -31,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # _common, when run as
 from _common import BENCH_JSON, machine, merge_json  # noqa: E402
 
 from motorde.kernels import dc as K  # noqa: E402
+from motorde.optimisers import de_variants as dv  # noqa: E402
 
 
 def _looped(kernel):
@@ -41,32 +41,28 @@ def _looped(kernel):
     return loop
 
 
-KERNELS = {"sequential": _looped(K.distinct_indices_sequential), "seq-generator": _looped(K.distinct_indices_sequential),
-           "lanes": _looped(K.distinct_indices_lanes), "serial": _looped(K.distinct_indices_pcg),
-           "generator": _looped(K.distinct_indices)}
-ON_GENERATOR = ("seq-generator", "generator")
-# each sampler's kernels, the reference (on the Generator) last
-SAMPLERS = {"sequential": ("sequential", "seq-generator"), "argsort": ("lanes", "serial", "generator")}
+KERNELS = {"sequential": _looped(K.distinct_indices_sequential), "lanes": _looped(K.distinct_indices_lanes),
+           "rows": _looped(K.distinct_indices)}
+# each kernel's numpy reference (de_variants), on a Generator
+REFERENCES = {"sequential": dv.distinct_indices_sequential, "lanes": dv.distinct_indices_argsort,
+              "rows": dv.distinct_indices_argsort}
 
 
-def _stream(name: str, seed: int):
-    g = np.random.default_rng(seed)
-    return g if name in ON_GENERATOR else K.pcg_state(g)
+def _stream(seed: int):
+    return K.pcg_state(np.random.default_rng(seed))
 
 
 def _same_indices(n_pop: int, k: int) -> bool:
     ok = True
-    for names in SAMPLERS.values():
-        out = {}
-        for name in names:
-            g, R = _stream(name, 7), np.zeros((n_pop, 4), np.int64)
-            KERNELS[name](g, n_pop, k, R, 3)
-            if name not in ON_GENERATOR:  # the state left behind, as a Generator to compare with
-                st, g = g, np.random.default_rng(0)
-                K.set_pcg_state(g, st)
-            out[name] = (R[:, :k].copy(), g.bit_generator.state)
-        ref = out[names[-1]]
-        ok = ok and all(np.array_equal(r, ref[0]) and state == ref[1] for r, state in out.values())
+    for name, loop in KERNELS.items():
+        st, R = _stream(7), np.zeros((n_pop, 4), np.int64)
+        g_ref = np.random.default_rng(7)
+        for _ in range(3):  # three calls, each checked against the reference's
+            loop(st, n_pop, k, R, 1)
+            ok = ok and np.array_equal(R[:, :k], REFERENCES[name](n_pop, k, g_ref))
+        g = np.random.default_rng(0)
+        K.set_pcg_state(g, st)  # the state left behind, as a Generator to compare with
+        ok = ok and g.bit_generator.state == g_ref.bit_generator.state
     return ok
 
 
@@ -75,15 +71,14 @@ def measure(n_pop: int, k: int, calls: int, repeats: int) -> dict:
     R = np.zeros((n_pop, 4), np.int64)
     for _ in range(repeats):
         for name, loop in KERNELS.items():
-            g = _stream(name, 1)
+            g = _stream(1)
             t0 = time.perf_counter()
             loop(g, n_pop, k, R, calls)
             us[name].append(1e6 * (time.perf_counter() - t0) / calls)
     fig = {name: {"us_per_call_median": float(np.median(t)), "us_per_call_min": float(np.min(t))}
            for name, t in us.items()}
     fig["lanes_over_sequential"] = fig["lanes"]["us_per_call_median"] / fig["sequential"]["us_per_call_median"]
-    fig["serial_over_lanes"] = fig["serial"]["us_per_call_median"] / fig["lanes"]["us_per_call_median"]
-    fig["generator_over_lanes"] = fig["generator"]["us_per_call_median"] / fig["lanes"]["us_per_call_median"]
+    fig["rows_over_lanes"] = fig["rows"]["us_per_call_median"] / fig["lanes"]["us_per_call_median"]
     return fig
 
 

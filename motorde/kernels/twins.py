@@ -40,8 +40,6 @@ TWINS: tuple[Twin, ...] = (
          _KM + "test_window_objectives_constraints_violation"),
     Twin("dc.window.evaluate_window_simd", "motorde.kernels.dc.window.evaluate_window",
          "tests/kernels/test_dc_simd_constraints.py::test_lockstep_constraints_equal_candidate_by_candidate"),
-    Twin("dc.window.evaluate_window_into", "motorde.kernels.dc.window.evaluate_window",
-         "tests/kernels/test_dc_simd.py::test_lockstep_objectives_equal_candidate_by_candidate"),
     Twin("dc.window.window_problem", _DC + ".loop.closed_loop", _RUN),
     Twin("dc.window.evaluate_rows", "motorde.core.problem.evaluate_population", _RUN),
     # --- random streams ---
@@ -57,8 +55,6 @@ TWINS: tuple[Twin, ...] = (
     # --- DE operators (DC eq. 26) ---
     Twin("dc.de.distinct_indices", "motorde.optimisers.de_variants.distinct_indices",
          _KM + "test_distinct_indices_same_stream"),
-    Twin("dc.de.distinct_indices_pcg", "motorde.kernels.dc.de.distinct_indices",
-         "tests/kernels/test_dc_simd.py::test_branch_free_distinct_indices_equal_the_reference_loop"),
     Twin("dc.de.distinct_indices_lanes", "motorde.kernels.dc.de.distinct_indices",
          "tests/kernels/test_distinct_indices_lanes.py::test_lanes_equal_the_reference_loop_for_every_population_size"),
     Twin("dc.rng.pcg_jump", "numpy.random.PCG64.advance", "tests/kernels/test_distinct_indices_lanes.py::test_jump_is_d_steps"),
@@ -166,7 +162,6 @@ PARTS: dict[str, str] = {
     "dc.nsga2.rank_and_crowding_into": "dc.nsga2.nsga2_generation",
     "dc.online.moo_workspace": "dc.loop.run_closed_loop_moo",
     "dc.loop.closed_loop": "dc.loop.run_closed_loop",
-    "dc.window.con_width": "dc.loop.run_closed_loop",
     "dc.nsga2.tournament_draws": "dc.nsga2.rules_tournament_into",
     "dc.pso.constrained_dominates2": "dc.pso.ring_leaders_into",
 }

@@ -20,8 +20,8 @@ import numpy as np
 
 
 def warm_dc() -> None:
-    """``dc.loop.run_closed_loop`` (the whole DC-motor run, on the inline stream and on the
-    Generator) and ``evaluate_window`` as the Exp 4 window problem calls it."""
+    """``dc.loop.run_closed_loop`` (the whole DC-motor run) and ``evaluate_window`` as the Exp 4
+    window problem calls it."""
     from motorde.kernels import dc as K
 
     n, nw, NP = 6, 2, 5
@@ -36,11 +36,7 @@ def warm_dc() -> None:
     lower, upper = np.full(6, 0.5), np.full(6, 2.0)
     st = K.pcg_state(np.random.Generator(np.random.PCG64(0)))  # the inline stream, as dc_motor_fast
     K.run_closed_loop(st, iopt, fopt, np.zeros(3), np.zeros((n + 1, 3)), np.zeros(3), np.ones((n + 1, 6)),
-                      lower, upper, np.full(nw + 1, 1e-3), np.ones(K.N_CON), True)
-    # today's engine on the Generator, the baseline of bench/bench_dc_motor.py and of
-    # tests/kernels/test_dc_simd.py (compiled here so neither pays the compile)
-    K.run_closed_loop(np.random.Generator(np.random.PCG64(0)), iopt, fopt, np.zeros(3), np.zeros((n + 1, 3)),
-                      np.zeros(3), np.ones((n + 1, 6)), lower, upper, np.full(nw + 1, 1e-3), np.ones(K.N_CON), False)
+                      lower, upper, np.full(nw + 1, 1e-3), np.ones(K.N_CON))
     # Exp 4 (problems.dc_window._evaluate_numba): int violation code, Python-float bounds of u
     P = np.ones((3, 6))
     for over in (False, True):

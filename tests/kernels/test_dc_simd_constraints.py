@@ -1,5 +1,5 @@
 """The window's constraints and violation in lockstep (``evaluate_window_simd``) against the
-candidate loop (the baseline, B of size 0): every output bit for bit, on candidates that take
+candidate loop (``evaluate_window``): every output bit for bit, on candidates that take
 every branch of the candidate loop, in every option that changes its code path.
 
 Branches covered (asserted below, so that a change of the data cannot quietly drop one): feasible
@@ -57,6 +57,7 @@ def _candidates(n_rows: int, seed: int) -> np.ndarray:
 
 
 def _evaluate(B, P, n_rows, window, use_pprev, acc_mode, viol_measure, u_over_window):
+    """(J, G, viol, feas): candidate by candidate with B None, else in lockstep in the buffer B."""
     x_start, u, x_meas, wq, xw, x2pw, ptw = window
     xc = x_meas[-1]
     if not u_over_window:
@@ -66,9 +67,13 @@ def _evaluate(B, P, n_rows, window, use_pprev, acc_mode, viol_measure, u_over_wi
     v, f = np.full(n_rows + 3, -7.0), np.zeros(n_rows + 3, bool)
     p_prev = P_NOMINAL * 1.01
     # kp, kd small enough that the control of a near-nominal candidate lies within [U_MIN, U_MAX]
-    K.evaluate_window_into(B, P, n_rows, x_start, u, x_meas, wq, DT, xc, x_meas[-2, 1], P_NOMINAL, p_prev,
-                           use_pprev, 0.5, 0.5, 0.01, xc[1] + 0.5, -1.0, acc_mode, LOWER, UPPER, U_MIN, U_MAX,
-                           viol_measure, SCALE, u_over_window, xw, x2pw, ptw, J, G, v, f)
+    args = (P, n_rows, x_start, u, x_meas, wq, DT, xc, x_meas[-2, 1], P_NOMINAL, p_prev, use_pprev, 0.5, 0.5, 0.01,
+            xc[1] + 0.5, -1.0, acc_mode, LOWER, UPPER, U_MIN, U_MAX, viol_measure, SCALE, u_over_window, xw, x2pw,
+            ptw, J, G, v, f)
+    if B is None:
+        K.evaluate_window(*args)
+    else:
+        K.evaluate_window_simd(B, *args)
     return J, G, v, f
 
 
@@ -82,7 +87,7 @@ def test_lockstep_constraints_equal_candidate_by_candidate(n_rows, viol_measure,
     window = _window(n_rows, bad_sample=bad_sample)
     P = _candidates(n_rows, 100 + n_rows)
     args = (P, n_rows, window, use_pprev, acc_mode, viol_measure, u_over_window)
-    scalar = _evaluate(np.empty(0), *args)
+    scalar = _evaluate(None, *args)
     simd = _evaluate(np.empty(K.SIMD_BUFFER), *args)
     for a, b in zip(scalar, simd):
         assert a.dtype == b.dtype

@@ -12,7 +12,7 @@ from motorde.kernels import dc as K
 from motorde.optimisers import de_variants as dv
 
 _U64 = (1 << 64) - 1
-_M = (int(K._PCG_MUL_HI) << 64) | int(K._PCG_MUL_LO)
+_M = (int(K.PCG_MUL_HI) << 64) | int(K.PCG_MUL_LO)
 
 
 @njit(cache=False)
@@ -59,16 +59,15 @@ def test_lanes_equal_the_reference_loop_for_every_population_size(k):
         for g_ref in _states(2):
             g = np.random.Generator(np.random.PCG64(0))
             g.bit_generator.state = g_ref.bit_generator.state
-            st, st_old = K.pcg_state(g), K.pcg_state(g)
-            R_ref, R, R_old = (np.full((NP, 4), -1, np.int64) for _ in range(3))
+            st, st_ref = K.pcg_state(g), K.pcg_state(g_ref)
+            R_ref, R = (np.full((NP, 4), -1, np.int64) for _ in range(2))
             for _ in range(2):  # consecutive generations: the stream must be consumed alike
-                K.distinct_indices(g_ref, NP, k, R_ref)
+                K.distinct_indices(st_ref, NP, k, R_ref)
                 K.distinct_indices_lanes(st, NP, k, R)
-                K.distinct_indices_pcg(st_old, NP, k, R_old)
                 assert np.array_equal(R[:, :k], R_ref[:, :k]), (NP, k)
-                assert np.array_equal(R_old[:, :k], R_ref[:, :k]), (NP, k)
-                assert np.array_equal(st, st_old)
+                assert np.array_equal(st, st_ref)
             K.set_pcg_state(g, st)
+            K.set_pcg_state(g_ref, st_ref)
             assert g.bit_generator.state == g_ref.bit_generator.state, (NP, k)
 
 
@@ -91,10 +90,11 @@ def test_lanes_equal_numpy_argsort(NP, k):
 def test_the_largest_population_and_the_fallback_beyond(NP):
     # keys carry the column in 11 bits, so up to 2048 the lanes run, beyond the reference loop
     g_ref, g = np.random.default_rng(NP), np.random.default_rng(NP)
-    st = K.pcg_state(g)
+    st, st_ref = K.pcg_state(g), K.pcg_state(g_ref)
     R, R_ref = np.zeros((NP, 4), np.int64), np.zeros((NP, 4), np.int64)
     _draw_distinct(st, NP, 4, R)
-    K.distinct_indices(g_ref, NP, 4, R_ref)
+    K.distinct_indices(st_ref, NP, 4, R_ref)
     assert np.array_equal(R, R_ref)
     K.set_pcg_state(g, st)
+    K.set_pcg_state(g_ref, st_ref)
     assert g.bit_generator.state == g_ref.bit_generator.state

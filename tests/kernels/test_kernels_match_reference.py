@@ -3,8 +3,9 @@
 Bit-for-bit (``np.array_equal``) wherever the kernel performs the same floating-point operations
 in the same order; J1/J2 use the relative tolerance J_RTOL because the reference sums over the
 window's time steps with ``np.einsum``, whose internal (SIMD) accumulation order differs from the
-kernel's sequential sum by a few ulps. Random draws: the kernel and the reference get
-Generators with the same seed, so "same coin draws / same indices" means same stream.
+kernel's sequential sum by a few ulps. Random draws: the reference gets a Generator and the
+kernel the PCG64 state of another with the same seed (written back after the call), so "same
+coin draws / same indices" means same stream.
 Whole runs: a shortened horizon keeps the numpy engine affordable. Every data set comes from a
 fixed seed, so a failure reproduces.
 """
@@ -178,14 +179,16 @@ def test_trial_vectors_same_stream(name, sampler):
     NP = len(pop)
     order = rank_positions(pop, "lp", np.array([0.8, 0.2]), 2.0)
     g1, g2 = np.random.default_rng(15), np.random.default_rng(15)
+    st = K.pcg_state(g1)
     ref = dv.trial_vectors(var, pop.X, order, 0.7, 0.4, 0.8, g2, sampler)
     sec = np.zeros(NP)
     best = K.rank_secondary(pop.J, pop.violation, pop.feasible, NP, K.RANK_LP, 0.8, 0.2, 2.0, sec)
     R, V, M, U = np.zeros((NP, 4), np.int64), np.empty((NP, 6)), np.empty((NP, 6), bool), np.empty((NP, 6))
     prank, pcrowd = _pareto_of(pop)
-    K.trial_vectors(g1, getattr(K, "MUT_" + var.mutation.upper()), getattr(K, "CROSS_" + var.crossover.upper()),
+    K.trial_vectors(st, getattr(K, "MUT_" + var.mutation.upper()), getattr(K, "CROSS_" + var.crossover.upper()),
                     var.n_indices, dv.INDEX_SAMPLERS.index(sampler), pop.X, best, pop.feasible, sec, 0.7, 0.4, 0.8,
                     R, V, M, U, K.DIR_RANKING, pop.violation, pop.J, prank, pcrowd)
+    K.set_pcg_state(g1, st)
     assert np.array_equal(U, ref)
     assert g1.random() == g2.random()
 
@@ -217,7 +220,9 @@ def test_rank_order_matches_constrained_order(mode):
 def test_distinct_indices_same_stream(NP, k):
     R = np.zeros((NP, 4), np.int64)
     g1, g2 = np.random.default_rng(11), np.random.default_rng(11)
-    K.distinct_indices(g1, NP, k, R)
+    st = K.pcg_state(g1)
+    K.distinct_indices(st, NP, k, R)
+    K.set_pcg_state(g1, st)
     assert np.array_equal(R[:, :k], dv.distinct_indices_argsort(NP, k, g2))
     assert g1.random() == g2.random()  # the same number of draws was consumed
 
@@ -229,36 +234,36 @@ def _draw_distinct(g, n_pop, k, R, sampler):
 
 @pytest.mark.parametrize("k", [2, 3, 4])
 def test_sequential_sampler_same_stream_for_every_population_size(k):
-    # the kernel's sampler on the Generator and on the inline PCG64 state, against the reference,
-    # NP = k + 1 (the last column forced: integers(1) draws nothing) to 200, over consecutive
-    # generations, from a state with a buffered 32-bit half (integers draws 32 bits at a time)
+    # the kernel's sampler on the inline PCG64 state against the reference, NP = k + 1 (the last
+    # column forced: integers(1) draws nothing) to 200, over consecutive generations, from a
+    # state with a buffered 32-bit half (integers draws 32 bits at a time)
     for NP in range(k + 1, 201):
-        g_ref, g_gen, g_st = (np.random.default_rng(NP * 7 + k) for _ in range(3))
-        for g in (g_ref, g_gen, g_st):
+        g_ref, g_st = (np.random.default_rng(NP * 7 + k) for _ in range(2))
+        for g in (g_ref, g_st):
             g.integers(5)  # leaves a buffered half
         st = K.pcg_state(g_st)
-        R_gen, R_st = np.full((NP, 4), -1, np.int64), np.full((NP, 4), -1, np.int64)
+        R_st = np.full((NP, 4), -1, np.int64)
         for _ in range(3):
             ref = dv.distinct_indices_sequential(NP, k, g_ref)
-            _draw_distinct(g_gen, NP, k, R_gen, K.SAMPLER_SEQUENTIAL)
             _draw_distinct(st, NP, k, R_st, K.SAMPLER_SEQUENTIAL)
-            assert np.array_equal(R_gen[:, :k], ref), NP
             assert np.array_equal(R_st[:, :k], ref), NP
         K.set_pcg_state(g_st, st)
-        assert g_st.bit_generator.state == g_ref.bit_generator.state == g_gen.bit_generator.state, NP
+        assert g_st.bit_generator.state == g_ref.bit_generator.state, NP
 
 
 @pytest.mark.parametrize("kind", ["bin", "exp"])
 @pytest.mark.parametrize("CR", [0.0, 0.5, 0.8, 1.0])
 def test_crossover_masks_same_stream(kind, CR):
     g1, g2 = np.random.default_rng(5), np.random.default_rng(5)
+    st = K.pcg_state(g1)
     M = np.empty((25, 6), bool)
     if kind == "bin":
-        K.binomial_mask(g1, 25, 6, CR, M)
+        K.binomial_mask(st, 25, 6, CR, M)
         ref = dv.binomial_mask(25, 6, CR, g2)
     else:
-        K.exponential_mask(g1, 25, 6, CR, M)
+        K.exponential_mask(st, 25, 6, CR, M)
         ref = dv.exponential_mask(25, 6, CR, g2)
+    K.set_pcg_state(g1, st)
     assert np.array_equal(M, ref)
     assert g1.random() == g2.random()
 
@@ -271,7 +276,9 @@ def test_repair_same_stream(mode):
     U[0, 0] = np.nan
     g1, g2 = np.random.default_rng(6), np.random.default_rng(6)
     out = U.copy()
-    K.repair(out, LOWER, UPPER, dv.BOUNDS_HANDLING.index(mode), g1)
+    st = K.pcg_state(g1)
+    K.repair(out, LOWER, UPPER, dv.BOUNDS_HANDLING.index(mode), st)
+    K.set_pcg_state(g1, st)
     assert np.array_equal(out, dv.repair(U, LOWER, UPPER, mode, g2), equal_nan=True)
     assert g1.random() == g2.random()
 
@@ -286,8 +293,10 @@ def test_selection_same_coins(tie_rule, survival):
     child.violation[both_bad[:1]] = parent.violation[both_bad[:1]]   # equal violation: the child
     g1, g2 = np.random.default_rng(9), np.random.default_rng(9)
     take = np.empty(30, bool)
-    K.child_survives(g1, parent.J, parent.violation, parent.feasible, child.J, child.violation, child.feasible,
+    st = K.pcg_state(g1)
+    K.child_survives(st, parent.J, parent.violation, parent.feasible, child.J, child.violation, child.feasible,
                      TIE_RULES.index(tie_rule), SURVIVAL.index(survival), take)
+    K.set_pcg_state(g1, st)
     ref = child_survives(parent, child, g2, tie_rule, survival)
     assert np.array_equal(take, ref)
     assert 0 < take.sum() < 30

@@ -1,6 +1,6 @@
 """The inline PCG64 stream of ``kernels.dc.rng`` is numpy's Generator, number for number.
 
-The SIMD engine draws through ``draw_double`` / ``draw_index`` on a (6,) state array instead of
+The kernels draw through ``draw_double`` / ``draw_index`` on a (6,) state array instead of
 calling the Generator; every random number of a run must be the one the Generator gives, and
 the state written back must continue the Generator's stream.
 """
@@ -35,14 +35,6 @@ def test_inline_stream_equals_generator(seed):
     K.set_pcg_state(g, st)
     assert g.bit_generator.state == g_ref.bit_generator.state
     assert g.random(5).tolist() == g_ref.random(5).tolist()
-
-
-def test_generator_path_of_the_same_helpers_is_the_generator():
-    ops = np.array([0, 6, 0, 0, 2, 6, 0])
-    a, b = np.random.Generator(np.random.PCG64(9)), np.random.Generator(np.random.PCG64(9))
-    out = np.empty(ops.size)
-    _draws(a, ops, out)
-    assert out.tolist() == [b.random() if o == 0 else float(b.integers(0, o)) for o in ops]
 
 
 def test_state_of_another_bit_generator_is_refused():

@@ -176,32 +176,25 @@ def loaded(kernel, args: tuple) -> float:
     or compiled) and return the seconds that took: 0 after the first run of a process. A run's
     ``wall_seconds`` leaves it out, so that it is the run's own time (the first run of a process
     would otherwise carry the ~0.2-0.7 s of the cache load, docs/performance.md)."""
-    # the callers pass fixed types but for the stream (a Generator or a state array): that is the key
-    key = (kernel, type(args[0]))
-    if key in _LOADED:
+    # the callers pass the same argument types every run, so the kernel is the key
+    if kernel in _LOADED:
         return 0.0
     t = time.perf_counter()
     kernel.compile(tuple(numba.typeof(a) for a in args))
-    _LOADED.add(key)
+    _LOADED.add(kernel)
     return time.perf_counter() - t
 
 
 def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
-                     base_seed: int, baseline: bool = False) -> ClosedLoopResult:
+                     base_seed: int) -> ClosedLoopResult:
     """``dc_motor.closed_loop`` for algorithm "mde", "nsga2" or "pso", the whole loop in one
     compiled call.
 
     Same signature and the same ``ClosedLoopResult(row, arrays)`` as the reference. The kernel
-    draws the optimiser stream inline and evaluates the population in lockstep (SIMD). For
-    "mde", ``baseline=True`` runs the engine before that (the Generator called per draw,
-    candidates one by one), for bench/bench_dc_motor.py: both give the same floats. (The
-    baseline of "nsga2" and "pso" is the Python loop, ``dc_motor.closed_loop(..., whole_run=False)``.)
+    draws the optimiser stream inline and evaluates the population in lockstep (SIMD).
     """
     if algorithm != "mde" and algorithm not in MOO_ALGORITHMS:
         raise ValueError(f"the numba engine runs algorithms mde, {', '.join(MOO_ALGORITHMS)}, got {algorithm!r}")
-    if baseline and algorithm != "mde":
-        raise ValueError("baseline=True is the Generator-drawn MDE engine; for nsga2 / pso use "
-                         "dc_motor.closed_loop(..., whole_run=False)")
     t0 = time.perf_counter()
     pl, ct, wn = cfg["plant"], cfg["controller"], cfg["window"]
     dt = pl["dt"]
@@ -220,10 +213,10 @@ def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
     t = np.arange(n + 1) * dt
     p_true = np.ascontiguousarray(true_parameters(t, pl["drift"], pl["load"], tuple(pl["load_window"])))
     wq = quadrature_weights(nw, dt, wn["quadrature"])
-    stream = rng if baseline else K.pcg_state(rng)
+    stream = K.pcg_state(rng)
     x0 = np.asarray(pl["x0"], float)
     if algorithm == "mde":
-        args = (stream, iopt, fopt, x0, z, noise_std, p_true, p_min, p_max, wq, scale, not baseline)
+        args = (stream, iopt, fopt, x0, z, noise_std, p_true, p_min, p_max, wq, scale)
         t0 += loaded(K.run_closed_loop, args)
         out = K.run_closed_loop(*args)
     else:
@@ -232,8 +225,7 @@ def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
         t0 += loaded(K.run_closed_loop_moo, args)
         out = K.run_closed_loop_moo(*args)
     x, y, u, p_applied, p_raw, win_arr, front_X, front_J, n_eval, diverged, fronts = out
-    if not baseline:
-        K.set_pcg_state(rng, stream)
+    K.set_pcg_state(rng, stream)
     win = {name: win_arr[i].copy() for i, name in
            enumerate(("J1", "J2", "n_front", "n_feasible", "chosen_feasible"))}
 

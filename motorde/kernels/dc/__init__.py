@@ -22,7 +22,7 @@ reference is; ``motorde.kernels.twins`` lists every kernel with its reference an
 
 Randomness: the kernels draw in exactly the order and shape the numpy reference does, so the
 random stream is the same number for number; only floating-point summation order differs (see
-``window.evaluate_window_into``). They draw from a copy of the run's PCG64 state
+``window.evaluate_window``). They draw from a copy of the run's PCG64 state
 (``rng.pcg_state``, ``set_pcg_state``), on which ``draw_double`` / ``draw_index`` /
 ``de.draw_distinct`` compute numpy's numbers inline.
 
@@ -51,12 +51,11 @@ from motorde.kernels.dc.scalar import (copy_row, dominates2, nan_last_less, np_c
     power_into)
 from motorde.kernels.dc.control import (control_u, control_with, eq28_filter, filter_state, plant_step,
     window_acceleration)
-from motorde.kernels.dc.window import (CHUNK, C_G, C_HI, C_LO, C_Q, C_ROWS, C_V, R_J, R_P, R_S, R_X, SIMD_BUFFER,
-    W_LOWER, W_UPPER, con_width, evaluate_rows, evaluate_window, evaluate_window_into, evaluate_window_simd,
-    window_constraints_chunk, window_objectives_chunk, window_problem)
+from motorde.kernels.dc.window import (CHUNK, C_G, C_HI, C_LO, C_Q, C_ROWS, C_V, G_KEPT, R_J, R_P, R_S, R_X,
+    SIMD_BUFFER, W_LOWER, W_UPPER, evaluate_rows, evaluate_window, evaluate_window_simd, window_constraints_chunk,
+    window_objectives_chunk, window_problem)
 from motorde.kernels.dc.de import (binomial_mask, crossover, dir_before, distinct_indices, distinct_indices_lanes,
-    distinct_indices_pcg, distinct_indices_sequential, draw_distinct, exponential_mask, mutate, rank_before, repair,
-    trial_vectors)
+    distinct_indices_sequential, draw_distinct, exponential_mask, mutate, rank_before, repair, trial_vectors)
 from motorde.kernels.dc.selection import (archive_insert, archive_update, child_survives, choose, column_max,
     feasible_indices, front_mask, lp_distance, merge, rank_secondary, rows_equal)
 from motorde.kernels.dc.nsga2 import (by_rank, constrained_rank_into, crowding_finite, crowding_into, front_ranks,
@@ -64,6 +63,7 @@ from motorde.kernels.dc.nsga2 import (by_rank, constrained_rank_into, crowding_f
     sbx_into, survivor_order, tournament_draws, tournament_into)
 from motorde.kernels.dc.pso import (best_leaders_into, choose_leaders_into, constrained_dominates2, pso_generation,
     ring_leaders_into, truncate_leaders)
-from motorde.kernels.dc.online import (cap_memory, decide, induced_population, lp_best_mask, mde_generation,
-    moo_generations, moo_workspace, optimise_window, optimiser_workspace, reevaluate_memory, solve_window)
+from motorde.kernels.dc.online import (DESettings, OnlineSettings, cap_memory, decide, induced_population,
+    lp_best_mask, mde_generation, moo_generations, moo_workspace, optimise_window, optimiser_workspace,
+    reevaluate_memory, solve_window)
 from motorde.kernels.dc.loop import (closed_loop, run_closed_loop, run_closed_loop_moo)

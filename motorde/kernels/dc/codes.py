@@ -12,11 +12,6 @@ keeps the machine code on disk, keyed on all the package's sources (``motorde.ke
 from __future__ import annotations
 
 
-# --- option codes ---------------------------------------------------------------------------
-# A string option reaches the kernel as its position in its option list, which is defined once
-# outside this module (which imports nothing of motorde): ``experiments.dc_motor_fast.KERNEL_CODED``
-# names each list and the constant prefix below, and tests/families/dc_motor/test_dc_option_codes.py
-# checks that every constant equals the position of its value and that every value has one.
 # integer options, indices into ``iopt``
 I_NP, I_GMAX, I_NW, I_N, I_TIMING, I_ACC, I_CLIPU, I_CONSTRAINT_U, I_BOUNDS, I_VIOL = range(10)
 I_RANKING, I_TIE, I_SURVIVAL, I_MUT, I_CROSS, I_NIDX, I_NEED_ORDER, I_MEM, I_REEVAL = range(10, 19)
@@ -54,7 +49,7 @@ D = 6       # n_var, p_bar = [pb1..pb6]
 JIT = dict(cache=True, error_model="numpy")
 
 
-ALGO_NSGA2, ALGO_PSO = range(2)                                         # dc_motor_fast.MOO_ALGORITHMS
+ALGO_NSGA2, ALGO_PSO = range(2)                                         # fast.MOO_ALGORITHMS
 M_ALGO, M_GMAX, M_ETA_C, M_P_C, M_P_VAR, M_ETA_M, M_P_M, M_CHI, M_PHI1, M_PHI2, M_VMAX, M_CAP = range(12)
 # the readings of Exp 4 (nsga2 / pso params constraint_handling, form, w_start, w_end, topology,
 # leader) and "best" for leader best (optimiser.ranking, decision.weights, decision.eta)

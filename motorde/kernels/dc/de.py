@@ -17,7 +17,7 @@ from motorde.kernels.dc.codes import (BH_CONSTRAINT, BH_REFLECT, BH_RESAMPLE, CR
     DIR_FEASIBILITY_RULES, DIR_PARETO_CROWDING, DIR_RANKING, JIT, MUT_BEST_1, MUT_CURRENT_TO_BEST_1,
     MUT_CURRENT_TO_RAND_1, MUT_RAND_1, SAMPLER_SEQUENTIAL)
 from motorde.kernels.dc.rng import (PCG_MUL_HI, PCG_MUL_LO, add128, draw_double, draw_index, mul128, pcg_jump,
-    pcg_next64, xsl_rr)
+    xsl_rr)
 from motorde.kernels.dc.scalar import dominates2, nan_last_less
 
 
@@ -104,42 +104,6 @@ def distinct_indices(rng, n_pop, k, R):
                 m += 1
 
 
-@njit(**JIT)
-def distinct_indices_pcg(st, n_pop, k, R):
-    """``distinct_indices`` on the inline PCG64 stream, branch-free.
-
-    Each uniform key is the 53-bit integer behind ``random()`` (the double is that integer times
-    2^-53, so the two orders agree, ties included); packed with its column index as
-    key * 1024 + j, one integer comparison orders by key and then by index, which is the stable
-    argsort's order. The four smallest of a row are kept by min/max insertion; the diagonal gets
-    the largest value so it is never kept. Needs n_pop <= 1024 (checked by the caller).
-    """
-    big = np.int64(0x7FFFFFFFFFFFFFFF)
-    for i in range(n_pop):
-        a0 = big
-        a1 = big
-        a2 = big
-        a3 = big
-        for j in range(n_pop):
-            v = (np.int64(pcg_next64(st) >> np.uint64(11)) << 10) | j
-            if j == i:
-                v = big
-            n3 = max(a2, min(a3, v))
-            n2 = max(a1, min(a2, v))
-            n1 = max(a0, min(a1, v))
-            a0 = min(a0, v)
-            a1 = n1
-            a2 = n2
-            a3 = n3
-        R[i, 0] = a0 & 1023
-        if k > 1:
-            R[i, 1] = a1 & 1023
-        if k > 2:
-            R[i, 2] = a2 & 1023
-        if k > 3:
-            R[i, 3] = a3 & 1023
-
-
 # --- the (NP, NP) uniform block, its draws computed in parallel ------------------------------
 # PCG64's state is an LCG, s_{n+1} = M s_n + c (mod 2^128), so d steps at once are one affine map
 # s_{n+d} = M^d s_n + c (M^{d-1} + ... + 1): ``pcg_jump``, O'Neill's advance by squaring. A row of
@@ -153,9 +117,11 @@ _PCG_MUL_LO1 = np.uint64(int(PCG_MUL_LO) >> 32)          # high half of lo * PCG
 
 @njit(**JIT)
 def distinct_indices_lanes(st, n_pop, k, R):
-    """``distinct_indices_pcg`` with the rows of the (n_pop, n_pop) block drawn in lockstep.
+    """:func:`distinct_indices` on the inline PCG64 stream, branch-free, with the rows of the
+    (n_pop, n_pop) block drawn in lockstep.
 
-    Row i's draws are state steps i n_pop + 1 .. (i + 1) n_pop of st, so lane i starts from the
+    Each uniform key is the 53-bit integer behind ``random()`` (the double is that integer times
+    2^-53, so the two orders agree, ties included), so the keys are compared as integers. Row i's draws are state steps i n_pop + 1 .. (i + 1) n_pop of st, so lane i starts from the
     state i jumps of n_pop steps on (``pcg_jump``) and takes one plain PCG64 step per column j;
     the loop over lanes, innermost, is vectorised (4 lanes a ymm register with AVX-512 VL:
     vpmullq, vpmuludq for the high half, vprorvq for the output rotation, vpminuq / vpmaxuq).
@@ -163,8 +129,9 @@ def distinct_indices_lanes(st, n_pop, k, R):
     lanes draw past the block and are thrown away. Keys are unsigned, the 53 bits of ``random()``
     left in place with the column below them, (next64 & ~0x7FF) | j: one unsigned comparison
     orders by key, then index, the stable argsort's order (needs n_pop <= 2048); the diagonal is
-    the largest value, never kept. Afterwards st is the state after the block's n_pop^2 draws
-    (the last lane's), as if drawn one by one. R (n_pop, >= k) int64.
+    the largest value, never kept; the four smallest of a row are kept by min/max insertion.
+    Afterwards st is the state after the block's n_pop^2 draws (the last lane's), as if drawn one
+    by one. R (n_pop, >= k) int64.
     """
     big = np.uint64(0xFFFFFFFFFFFFFFFF)
     n_lanes = (n_pop + 3) & ~3
@@ -217,9 +184,9 @@ def distinct_indices_lanes(st, n_pop, k, R):
 
 
 def draw_distinct(g, n_pop, k, R, sampler):
-    """The distinct indices of ``de_variants.distinct_indices`` by ``sampler`` (SAMPLER_*), for
-    either stream. argsort: rows in lockstep on the inline PCG64 state (n_pop <= 2048), the
-    reference loop otherwise; the same indices from the same stream consumption."""
+    """The distinct indices of ``de_variants.distinct_indices`` by ``sampler`` (SAMPLER_*) from the
+    stream g, a PCG64 state array. argsort: rows in lockstep (n_pop <= 2048, the packed keys' limit),
+    row by row otherwise; the same indices from the same stream consumption."""
 
 
 @overload(draw_distinct)
@@ -233,13 +200,6 @@ def _draw_distinct(g, n_pop, k, R, sampler):
             else:
                 distinct_indices(g, n_pop, k, R)
         return impl
-
-    def impl_generator(g, n_pop, k, R, sampler):
-        if sampler == SAMPLER_SEQUENTIAL:
-            distinct_indices_sequential(g, n_pop, k, R)
-        else:
-            distinct_indices(g, n_pop, k, R)
-    return impl_generator
 
 
 @njit(**JIT)

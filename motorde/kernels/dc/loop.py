@@ -15,28 +15,30 @@ from motorde.kernels.dc.codes import (CU_APPLIED, D, FILT_NONE, FINIT_ZERO, F_AL
     I_TIMING, I_UOVER, I_VIOL, JIT, NDSCOUNT_START, SEEDPREV_FILTERED, SEEDPREV_RAW, SET_ARCHIVE, TIMING_CURRENT,
     UOVER_WINDOW)
 from motorde.kernels.dc.control import control_u, eq28_filter, filter_state, plant_step
-from motorde.kernels.dc.window import SIMD_BUFFER, con_width, window_problem
-from motorde.kernels.dc.online import optimiser_workspace, solve_window
+from motorde.kernels.dc.window import G_KEPT, SIMD_BUFFER, window_problem
+from motorde.kernels.dc.online import DESettings, OnlineSettings, optimiser_workspace, solve_window
 
 
 @njit(**JIT)
-def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, simd):
+def run_closed_loop(st, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale):
     """Algorithm 1 with MDE-IIP-NDSM for one run (``dc_motor.closed_loop``, algorithm "mde").
 
-    rng: the run's optimiser Generator (STREAM_OPTIMISER), or its PCG64 state array. iopt
+    st: the run's optimiser stream (STREAM_OPTIMISER) as a PCG64 state array (``rng.pcg_state``). iopt
     (N_IOPT,), fopt (N_FOPT,): option codes (see the I_* / F_* indices). x0 (3,) x(0); z (n+1, 3)
     standard normals of the noise stream, drawn by the caller in the reference's order; noise_std
     (3,); p_true (n+1, 6) true p(t_k) of Table 1; lower/upper (6,) p_MIN/p_MAX; wq (nw+1,)
-    quadrature weights; scale (14,) magnitude divisors; simd: the population evaluated in lockstep.
+    quadrature weights; scale (14,) magnitude divisors. The population is evaluated in lockstep.
 
     Returns x, y (n+1, 3), u (n+1,), p_applied, p_raw (n+1, 6), win (5, n - nw) rows J1, J2,
     n_front, n_feasible, chosen_feasible, front_X (m, 6), front_J (m, 2), n_eval, diverged, and
     fronts (sum of n_front, 2): every window's front (J1, J2), one after the other.
     """
-    de = (iopt[I_GMAX], iopt[I_NEED_ORDER] != 0, iopt[I_RANKING], iopt[I_NIDX], iopt[I_MUT], iopt[I_CROSS],
-          fopt[F_F], fopt[F_K], fopt[F_CR], iopt[I_BOUNDS], iopt[I_TIE], iopt[I_SURVIVAL], fopt[F_W1], fopt[F_W2],
-          fopt[F_ETA], iopt[I_SAMPLER], iopt[I_DIRORDER])
-    return closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, simd, de)
+    de = DESettings(G_max=iopt[I_GMAX], need_order=iopt[I_NEED_ORDER] != 0, ranking=iopt[I_RANKING],
+                    n_idx=iopt[I_NIDX], mutation=iopt[I_MUT], crossover=iopt[I_CROSS], F=fopt[F_F], K=fopt[F_K],
+                    CR=fopt[F_CR], bounds=iopt[I_BOUNDS], tie_rule=iopt[I_TIE], survival=iopt[I_SURVIVAL],
+                    w1=fopt[F_W1], w2=fopt[F_W2], eta=fopt[F_ETA], sampler=iopt[I_SAMPLER],
+                    dir_order=iopt[I_DIRORDER])
+    return closed_loop(st, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, de)
 
 
 @njit(**JIT)
@@ -45,16 +47,15 @@ def run_closed_loop_moo(st, iopt, fopt, mopt, x0, z, noise_std, p_true, lower, u
     algorithms "nsga2" and "pso", Exp 4): the whole on-line loop in one call.
 
     st: the run's optimiser stream as a PCG64 state array (``pcg_state``); mopt (N_MOPT,): the
-    algorithm's settings (``dc_motor_fast.encode_moo_options``). The other arguments and the
-    returned tuple are :func:`run_closed_loop`'s (the DE slots of iopt/fopt are unused); the population is
-    evaluated in lockstep.
+    algorithm's settings (``families.dc_motor.fast.encode_moo_options``). The other arguments and the
+    returned tuple are :func:`run_closed_loop`'s (the DE slots of iopt/fopt are unused).
     """
-    return closed_loop(st, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, True, mopt)
+    return closed_loop(st, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, mopt)
 
 
 @njit(**JIT)
-def closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, simd, opt):
-    """The loop of Algorithm 1 behind :func:`run_closed_loop` (opt: the DE settings tuple) and
+def closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, opt):
+    """The loop of Algorithm 1 behind :func:`run_closed_loop` (opt: the ``online.DESettings``) and
     :func:`run_closed_loop_moo` (opt: mopt): plant, measurement, window problem,
     :func:`solve_window`, filter (DC eq. 28) and control (DC eq. 2), step by step."""
     NP = iopt[I_NP]
@@ -84,9 +85,9 @@ def closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, sca
     eta = fopt[F_ETA]
     alpha = fopt[F_ALPHA]
     diverge_abs = fopt[F_DIVERGE]
-    # the baseline engine (simd False) keeps offering every row to the memory
-    online = (NP, memory_on, iopt[I_REEVAL] != 0, iopt[I_NSEEDMAX], iopt[I_RULE], iopt[I_SET] == SET_ARCHIVE,
-              w1, w2, eta, iopt[I_CAP], simd and iopt[I_REEVAL] != 0)
+    online = OnlineSettings(NP=NP, memory=memory_on, reevaluate=iopt[I_REEVAL] != 0, n_seed_max=iopt[I_NSEEDMAX],
+                            rule=iopt[I_RULE], set_archive=iopt[I_SET] == SET_ARCHIVE, w1=w1, w2=w2, eta=eta,
+                            cap=iopt[I_CAP])
     nds_at_start = iopt[I_NDSCOUNT] == NDSCOUNT_START
 
     x = np.full((n + 1, 3), np.nan)
@@ -101,10 +102,9 @@ def closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, sca
     u[0] = u_init
 
     # population and the optimiser's scratch buffers, allocated once per run
-    B = np.empty(SIMD_BUFFER if simd else 0)
-    ncon = con_width(B)
-    pop = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, ncon)), np.empty(NP), np.empty(NP, np.bool_))
-    ws = optimiser_workspace(NP, opt, ncon)
+    B = np.empty(SIMD_BUFFER)
+    pop = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, G_KEPT)), np.empty(NP), np.empty(NP, np.bool_))
+    ws = optimiser_workspace(NP, opt, G_KEPT)
     span = upper - lower
     aX = np.empty((4 * NP, D))
     aJ = np.empty((4 * NP, 2))

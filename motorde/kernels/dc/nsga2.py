@@ -14,13 +14,11 @@ from motorde.kernels.dc.scalar import copy_row, dominates2, nan_last_less, np_cl
 from motorde.kernels.dc.window import W_LOWER, W_UPPER, evaluate_rows
 
 
-# --- NSGA-II and PSO of Exp 4 (``optimisers.nsga2``, ``optimisers.pso``) -----------------------
-#
-# The window's generations of the two algorithms, drawing from the inline PCG64 stream in the
-# reference's order and shapes (permutations by numpy's shuffle, ``integers`` by Lemire, every
-# block of uniforms row-major), with the reference's expressions element by element and numpy's
-# own power loop where the reference calls np.power. Settings arrive as the float array mopt
-# (``experiments.dc_motor_fast.encode_moo_options``).
+# The window's generations draw from the inline PCG64 stream in the reference's order and shapes
+# (permutations by numpy's shuffle, ``integers`` by Lemire, every block of uniforms row-major),
+# with the reference's expressions element by element and numpy's own power loop where the
+# reference calls np.power (the PSO's likewise). Settings arrive as the float array mopt
+# (``families.dc_motor.fast.encode_moo_options``).
 
 
 @njit(**JIT)

@@ -10,6 +10,8 @@ reference's: W the window problem (``DCWindowProblem``), pop and child the popul
 """
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit, types
 from numba.extending import overload
@@ -18,12 +20,28 @@ from motorde.kernels.dc.codes import (ALGO_NSGA2, D, DIR_PARETO_CROWDING, JIT, M
     N_CON)
 from motorde.kernels.dc.rng import draw_double
 from motorde.kernels.dc.scalar import copy_row, nan_last_less, np_clip
-from motorde.kernels.dc.window import W_LOWER, W_UPPER, con_width, evaluate_rows
+from motorde.kernels.dc.window import G_KEPT, W_LOWER, W_UPPER, evaluate_rows
 from motorde.kernels.dc.de import repair, trial_vectors
 from motorde.kernels.dc.selection import (archive_insert, archive_update, child_survives, choose, column_max,
     front_mask, lp_distance, merge, rank_secondary)
 from motorde.kernels.dc.nsga2 import constrained_rank_into, crowding_into, nsga2_generation, rank_and_crowding_into
 from motorde.kernels.dc.pso import pso_generation, truncate_leaders
+
+
+# The settings of the window's solve, as numba-typed named tuples (nopython mode builds and reads
+# collections.namedtuple); the fields are the numpy reference's, option strings as their codes.
+# DESettings: ``optimisers.mde.DESettings`` and the variant (mutation, crossover: MUT_*, CROSS_*;
+# need_order: the variant uses the best or the order; n_idx: its distinct indices r1..r4;
+# ranking: RANK_*; bounds: BH_*; tie_rule: TIE_*; survival: SURV_*; w1, w2, eta: DC eq. 27's
+# L_p; sampler: SAMPLER_*; dir_order: DIR_*).
+DESettings = namedtuple("DESettings", ["G_max", "need_order", "ranking", "n_idx", "mutation", "crossover", "F",
+                                       "K", "CR", "bounds", "tie_rule", "survival", "w1", "w2", "eta", "sampler",
+                                       "dir_order"])
+# OnlineSettings: ``families.dc_motor.online.OnlineSettings`` (memory: memory.enabled; n_seed_max:
+# floor(seed_fraction NP); rule: RULE_*; set_archive: decision.set archive; w1, w2, eta: the
+# decision's L_p; cap: memory.cap, 0 for none).
+OnlineSettings = namedtuple("OnlineSettings", ["NP", "memory", "reevaluate", "n_seed_max", "rule", "set_archive",
+                                               "w1", "w2", "eta", "cap"])
 
 
 @njit(**JIT)
@@ -32,7 +50,7 @@ def reevaluate_memory(W, aX, aJ, na):
     its feasible non-dominated members in order (reading note 6; the first step of
     ``online.solve_window``: ``evaluate_population`` then ``_front_of``). Returns the new na."""
     mJ = np.empty((na, 2))
-    mG = np.empty((na, con_width(W[26])))
+    mG = np.empty((na, G_KEPT))
     mv = np.empty(na)
     mf = np.empty(na, np.bool_)
     evaluate_rows(W, aX, na, mJ, mG, mv, mf)
@@ -121,21 +139,19 @@ def mde_generation(rng, W, pop, child, scratch, de, pareto):
     X, J, G, viol, feas = pop
     cX, cJ, cG, cv, cf = child
     R, V, M, take, sec = scratch
-    (G_max, need_order, ranking, n_idx, mut, cross, F, K, CR, bounds_mode, tie_rule, survival,
-     w1, w2, eta, sampler, dmode) = de
     prank, pcrowd, rk, cw = pareto
     NP = X.shape[0]
     best = 0
-    if need_order:
-        best = rank_secondary(J, viol, feas, NP, ranking, w1, w2, eta, sec)
-    if mut == MUT_RAND_2_DIR and dmode == DIR_PARETO_CROWDING:
+    if de.need_order:
+        best = rank_secondary(J, viol, feas, NP, de.ranking, de.w1, de.w2, de.eta, sec)
+    if de.mutation == MUT_RAND_2_DIR and de.dir_order == DIR_PARETO_CROWDING:
         constrained_rank_into(J, viol, feas, NP, prank, rk)
         crowding_into(J, prank, NP, pcrowd, cw)
-    trial_vectors(rng, mut, cross, n_idx, sampler, X, best, feas, sec, F, K, CR, R, V, M, cX, dmode, viol, J, prank,
-                  pcrowd)
-    repair(cX, W[W_LOWER], W[W_UPPER], bounds_mode, rng)
+    trial_vectors(rng, de.mutation, de.crossover, de.n_idx, de.sampler, X, best, feas, sec, de.F, de.K, de.CR, R, V,
+                  M, cX, de.dir_order, viol, J, prank, pcrowd)
+    repair(cX, W[W_LOWER], W[W_UPPER], de.bounds, rng)
     evaluate_rows(W, cX, NP, cJ, cG, cv, cf)
-    child_survives(rng, J, viol, feas, cJ, cv, cf, tie_rule, survival, take)
+    child_survives(rng, J, viol, feas, cJ, cv, cf, de.tie_rule, de.survival, take)
     merge(take, X, J, G, viol, feas, cX, cJ, cG, cv, cf)
 
 
@@ -187,8 +203,8 @@ def decide(pop, aX, aJ, na, memory_on, set_archive, rule, w1, w2, eta, fmask):
 
 
 def optimiser_workspace(NP, opt, ncon):
-    """The optimiser's scratch for a population of NP (ncon: the columns of G, :func:`con_width`):
-    MDE's (children, scratch) when opt is the DE settings tuple, :func:`moo_workspace` when it is
+    """The optimiser's scratch for a population of NP (ncon: the columns of G, ``window.G_KEPT``):
+    MDE's (children, scratch) when opt is the :data:`DESettings`, :func:`moo_workspace` when it is
     the NSGA-II / PSO settings array."""
 
 
@@ -213,7 +229,7 @@ def _optimiser_workspace(NP, opt, ncon):
 def optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt):
     """The optimiser's generations on the window W from the evaluated pop, the memory aX[:na],
     aJ[:na] updated after each (Algorithm 1 line 25); -> (aX, aJ, na, evaluations). Chosen when
-    compiling, by the type of opt: the DE settings tuple (``mde.mde_optimise``) or the NSGA-II /
+    compiling, by the type of opt: the :data:`DESettings` (``mde.mde_optimise``) or the NSGA-II /
     PSO settings array (:func:`moo_generations`).
 
     changed_only (MDE): after a generation, only the rows that the merge replaced are offered to
@@ -238,20 +254,20 @@ def _optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt):
         X, J, G, viol, feas = pop
         NP = X.shape[0]
         take = ws[1][3]   # the rows the generation's merge replaced
-        for _g in range(opt[0]):
+        for _g in range(opt.G_max):
             mde_generation(rng, W, pop, ws[0], ws[1], opt, ws[2])
             if memory_on:
                 if changed_only:
                     aX, aJ, na = archive_insert(aX, aJ, na, X, J, feas, take, NP)
                 else:
                     aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
-        return aX, aJ, na, opt[0] * NP
+        return aX, aJ, na, opt.G_max * NP
     return impl
 
 
 @njit(**JIT)
 def solve_window(rng, W, pop, ws, aX, aJ, na, have_memory, previous, span, online, opt):
-    """``online.solve_window`` on the window W, with MDE (opt: the DE settings tuple) or NSGA-II /
+    """``online.solve_window`` on the window W, with MDE (opt: the :data:`DESettings`) or NSGA-II /
     PSO (opt: their settings array mopt) as the optimiser.
 
     Memory re-evaluation (reading note 6), the induced initial population, its evaluation and
@@ -264,15 +280,17 @@ def solve_window(rng, W, pop, ws, aX, aJ, na, have_memory, previous, span, onlin
     evaluations, n_start: the memory size the window started from, after re-evaluation, or
     the front's size without the memory).
     """
-    NP, memory_on, reevaluate, n_seed_max, rule, set_archive, w1, w2, eta, cap, changed_only = online
+    NP = online.NP
+    memory_on = online.memory
+    w1, w2, eta = online.w1, online.w2, online.eta
     X, J, G, viol, feas = pop
     fmask = np.empty(NP, np.bool_)
     n_eval = 0
-    if memory_on and have_memory and na > 0 and reevaluate:
+    if memory_on and have_memory and na > 0 and online.reevaluate:
         n_eval += na
         na = reevaluate_memory(W, aX, aJ, na)
     n_start = na if (memory_on and have_memory) else 0
-    induced_population(rng, X, aX, aJ, na, memory_on and have_memory and na > 0, previous, n_seed_max,
+    induced_population(rng, X, aX, aJ, na, memory_on and have_memory and na > 0, previous, online.n_seed_max,
                        W[W_LOWER], span, w1, w2, eta)
     evaluate_rows(W, X, NP, J, G, viol, feas)
     n_eval += NP
@@ -281,12 +299,13 @@ def solve_window(rng, W, pop, ws, aX, aJ, na, have_memory, previous, span, onlin
             na = 0
         aX, aJ, na = archive_update(aX, aJ, na, X, J, feas, NP)
         have_memory = True
-    aX, aJ, na, n_gen = optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt)
+    # with the memory re-evaluated, only the rows a generation replaced need offering to it
+    aX, aJ, na, n_gen = optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, online.reevaluate, opt)
     n_eval += n_gen
     if memory_on:
-        na = cap_memory(aX, aJ, na, cap, w1, w2, eta)
-    chosen, cj0, cj1, c_feas, front_X, front_J, n_feas = decide(pop, aX, aJ, na, memory_on, set_archive, rule,
-                                                                w1, w2, eta, fmask)
+        na = cap_memory(aX, aJ, na, online.cap, w1, w2, eta)
+    chosen, cj0, cj1, c_feas, front_X, front_J, n_feas = decide(pop, aX, aJ, na, memory_on, online.set_archive,
+                                                                online.rule, w1, w2, eta, fmask)
     if not memory_on:
         n_start = front_X.shape[0]
     return aX, aJ, na, have_memory, chosen, cj0, cj1, c_feas, front_X, front_J, n_feas, n_eval, n_start

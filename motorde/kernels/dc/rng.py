@@ -18,16 +18,6 @@ from numba.extending import intrinsic, overload
 from motorde.kernels.dc.codes import JIT
 
 
-# --- the run's random stream, drawn inline ------------------------------------------------
-# numpy's PCG64 (128-bit LCG, XSL-RR output; Generator.random = (next64 >> 11) * 2^-53,
-# Generator.integers(0, n) for n <= 2^32 = Lemire's method on the buffered 32-bit halves) written
-# out, so a draw is a few integer instructions instead of a call into the bit generator. The
-# state is a (6,) uint64 array [state_hi, state_lo, inc_hi, inc_lo, has_uint32, uinteger], read
-# from and written back to the Generator around the kernel (``pcg_state`` / ``set_pcg_state``):
-# the stream is the Generator's, number for number (tests/kernels/test_pcg_stream.py).
-# ``run_closed_loop`` runs on either: the Generator itself is today's engine, kept as the
-# baseline of bench/bench_dc_motor.py.
-
 @intrinsic
 def _mulhi64(typingctx, a, b):
     """High 64 bits of the 128-bit product of two uint64 (one mul instruction)."""
@@ -89,18 +79,17 @@ def pcg_next32(st):
 
 
 def draw_double(g):
-    """Generator.random() of g: a numpy Generator or a PCG64 state array."""
+    """Generator.random() of the stream g, a PCG64 state array."""
 
 
 @overload(draw_double)
 def _draw_double(g):
     if isinstance(g, types.Array):
         return lambda g: np.float64(pcg_next64(g) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-    return lambda g: g.random()
 
 
 def draw_index(g, n):
-    """Generator.integers(0, n) of g (n <= 2^32)."""
+    """Generator.integers(0, n) of the stream g, a PCG64 state array (n <= 2^32)."""
 
 
 @overload(draw_index)
@@ -119,7 +108,6 @@ def _draw_index(g, n):
                     leftover = m & np.uint64(0xFFFFFFFF)
             return np.int64(m >> np.uint64(32))
         return impl
-    return lambda g, n: g.integers(0, n)
 
 
 @njit(**JIT)

@@ -15,21 +15,11 @@ from numba import njit
 from motorde.kernels.dc.codes import JIT
 
 
-# --- powers that do not depend on the CPU ---------------------------------------------------
-# ``x ** e`` compiles to a call of the C library's pow (numba has no SVML here: the warm-up checks
-# ``numba.config.USING_SVML``), which does not depend on the CPU's vector width, whereas
-# np.power picks its loop by CPU (SVML on AVX-512). The numpy references call
-# ``core.portable.power`` (np.float_power, the C library's pow, beyond the same special
-# exponents), so reference and kernel agree on every machine (docs/reproduction.md, "Same numbers
-# on another machine").
-
-# --- small scalar helpers ----------------------------------------------------------------
-
 @njit(**JIT)
 def np_scalar_power(x: float, e: float) -> float:
     """``core.portable.power`` of one float: the C library's ``pow``, except the exponents -1, 0,
     0.5, 1, 2, which are the exact operations numpy's ``ndarray ** float`` uses for them
-    (reciprocal, ones, sqrt, copy, square). Neither depends on the CPU; see the section above.
+    (reciprocal, ones, sqrt, copy, square). Neither depends on the CPU (the module docstring).
     """
     if e == 2.0:
         return x * x

@@ -1,7 +1,7 @@
 """The window problem of the DC motor (Definition 2): J1, J2 (DC eqs. 3-12), the constraints g1-g4
 (DC eqs. 15-18) and the violation of a population of p_bar candidates.
 
-``evaluate_window_into`` goes candidate by candidate (the Exp 4 window problem of
+``evaluate_window`` goes candidate by candidate (the Exp 4 window problem of
 ``problems.dc_window``, engine "numba"); ``evaluate_window_simd`` evaluates CHUNK candidates in
 lockstep (structure of arrays, vectorised), with the same operations in the same order per
 candidate, so the same floats (tests/kernels/test_dc_simd.py, test_dc_simd_constraints.py).
@@ -42,7 +42,7 @@ def window_objectives_chunk(B, nc, n, x_start, u_win, x_meas, wq, dt):
     """J1, J2 (rows R_J..; DC eqs. 3-12) of the nc (<= CHUNK) candidates whose p_bar fill rows
     R_P.. of the chunk B.
 
-    The loop body is :func:`evaluate_window_into`'s, operation for operation, with every state
+    The loop body is :func:`evaluate_window`'s, operation for operation, with every state
     and sensitivity a row of B and the candidates as the inner loop: the rows sit at constant
     offsets in one array, so the compiler vectorises the loop (a dependence distance of CHUNK at most),
     and what is common to the window (u, the measured state, the weight) is loaded once per
@@ -123,7 +123,7 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
                              dt, lower, upper, u_min, u_max, viol_measure, scale, u_over_window, xw, x2pw, ptw):
     """G (rows C_G..) and the violation (row C_V) of the nc (<= CHUNK) candidates of the chunk
     B whose p_bar and J1/J2 are in rows R_P.. and R_J..; the other arguments are
-    :func:`evaluate_window_into`'s.
+    :func:`evaluate_window`'s.
 
     Each candidate gets the candidate loop's operations in its order (control_u's expression, the
     NaN rules of control_range, the pairwise sum of the 14 magnitude terms), written as selects
@@ -224,23 +224,14 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
             B[C_V * CHUNK + l] = v if ok else inf
 
 
-@njit(inline="always", **JIT)
-def con_width(B):
-    """Columns of G a whole run keeps for the SIMD buffer B: none in lockstep (size SIMD_BUFFER),
-    where the constraints and the violation are computed in registers and only viol and feas are
-    used (the G of the population was copied about, never read: ~10 % of an evaluation); all
-    N_CON candidate by candidate (B empty), whose violation is computed from G."""
-    return N_CON if B.shape[0] == 0 else 0
-
-
 @njit(**JIT)
 def evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
                          use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
                          viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas):
-    """:func:`evaluate_window_into` (same arguments and outputs) in the buffer B (SIMD_BUFFER,),
+    """:func:`evaluate_window` (the same arguments after B, the same outputs) in the buffer B (SIMD_BUFFER,),
     CHUNK candidates at a time: J1/J2 by :func:`window_objectives_chunk`, then G and the
     violation by :func:`window_constraints_chunk`. G (>= n_rows, N_CON or 0): with no columns it is
-    not written (:func:`con_width`)."""
+    not written (:data:`G_KEPT`)."""
     n = u_win.shape[0]
     for c0 in range(0, n_rows, CHUNK):
         nc = min(CHUNK, n_rows - c0)
@@ -258,16 +249,16 @@ def evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
             v = B[C_V * CHUNK + i]
             viol[r] = v
             feas[r] = v == 0.0
-        if G.shape[1] > 0:  # whole runs pass G without columns (con_width): they use viol and feas only
+        if G.shape[1] > 0:  # whole runs pass G without columns (G_KEPT): they use viol and feas only
             for c in range(N_CON):
                 for i in range(nc):
                     G[c0 + i, c] = B[(C_G + c) * CHUNK + i]
 
 
 @njit(**JIT)
-def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
-                         use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
-                         viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas):
+def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev, use_pprev,
+                    alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max, viol_measure, scale,
+                    u_over_window, xw, x2pw, ptw, J, G, viol, feas):
     """Objectives, constraints and violation of the first ``n_rows`` rows of ``P``.
 
     P: (>= n_rows, 6) candidates p_bar. Window data (Definition 2): x_start (3,) measured state at
@@ -286,16 +277,10 @@ def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
     reference's einsum uses its own SIMD order: J1/J2 agree to ~1e-15 relative, not bit for bit.
     The k = 0 sample is skipped: e_bar(t_m) = 0 and s(t_m) = 0, so its term is exactly zero.
 
-    B: the SIMD buffer. Empty (size 0): candidate by candidate, the loop below (today's engine,
-    the baseline). Of size SIMD_BUFFER: CHUNK candidates in lockstep, objectives, constraints and
-    violation (:func:`evaluate_window_simd`), the same operations in the same order per
-    candidate, so the same floats (tests/kernels/test_dc_simd.py).
+    Candidate by candidate: the Exp 4 window problem's entry (``dc_window``, engine "numba"), and
+    the twin that :func:`evaluate_window_simd`, the whole run's, is tested against bit for bit
+    (tests/kernels/test_dc_simd.py).
     """
-    if B.shape[0] > 0:
-        evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
-                             use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
-                             viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas)
-        return
     n = u_win.shape[0]
     t = np.empty(N_CON)  # magnitude terms, reused across rows
     for r in range(n_rows):
@@ -439,16 +424,6 @@ def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
         feas[r] = v == 0.0
 
 
-@njit(**JIT)
-def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev, use_pprev,
-                    alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max, viol_measure, scale,
-                    u_over_window, xw, x2pw, ptw, J, G, viol, feas):
-    """:func:`evaluate_window_into` candidate by candidate (the Exp 4 window problem's entry)."""
-    evaluate_window_into(np.empty(0), P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
-                         use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
-                         viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas)
-
-
 # --- the whole run: one helper per function of the numpy reference ---------------------------
 #
 # Tuples group what the reference keeps in one object, so the helpers' signatures read like the
@@ -456,12 +431,16 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
 # child the populations (``Population``: X, J, G, violation, feasible), de the ``DESettings``,
 # online the ``OnlineSettings``.
 W_LOWER, W_UPPER = 16, 17  # positions of p_MIN, p_MAX in W (evaluate_window's lower, upper)
+# Columns of G a whole run keeps: none. In lockstep the constraints and the violation are computed
+# in registers, and the run uses only viol and feas (the population's G was copied about, never
+# read: ~10 % of an evaluation).
+G_KEPT = 0
 
 
 @njit(**JIT)
 def window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_pprev, alpha, kp, kd, w_ref, sign, acc_mode,
                    lower, upper, u_lo, u_hi, viol_measure, scale, u_over_window, B):
-    """W: the window t_start..t_end as the tuple of ``evaluate_window``'s arguments
+    """W: the window t_start..t_end as the tuple of ``evaluate_window``'s arguments, and the buffer B
     (``dc_motor.closed_loop`` building WindowData, ControlContext and DCWindowProblem).
 
     y (n+1, 3) measured states, u (n+1,) inputs, p_true (n+1, 6); the control context is taken at
@@ -485,13 +464,8 @@ def window_problem(y, u, p_true, start, end, wq, dt, p_prev, use_pprev, alpha, k
 
 @njit(inline="always", **JIT)
 def evaluate_rows(W, P, n_rows, J, G, viol, feas):
-    """``evaluate_population(problem, P[:n_rows])``: :func:`evaluate_window` on the window W."""
-    if W[26].shape[0] > 0:
-        # straight to the lockstep code: one call with 34 arguments less per evaluation
-        evaluate_window_simd(W[26], P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10],
-                             W[11], W[12], W[13], W[14], W[15], W[16], W[17], W[18], W[19], W[20], W[21], W[22],
-                             W[23], W[24], W[25], J, G, viol, feas)
-        return
-    evaluate_window_into(W[26], P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10],
+    """``evaluate_population(problem, P[:n_rows])`` on the window W: :func:`evaluate_window_simd`,
+    in the buffer W[26]."""
+    evaluate_window_simd(W[26], P, n_rows, W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9], W[10],
                          W[11], W[12], W[13], W[14], W[15], W[16], W[17], W[18], W[19], W[20], W[21], W[22],
                          W[23], W[24], W[25], J, G, viol, feas)
