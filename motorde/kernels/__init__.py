@@ -9,6 +9,13 @@ kernel with its numpy reference and its test; :mod:`.warm` fills numba's cache.
 Importing this package points numba's on-disk cache at a directory keyed on all its sources
 (:mod:`.cache`), before any kernel is decorated.
 """
-from motorde.kernels.cache import configure as _configure_cache
+from pathlib import Path as _Path
+
+# numba names a cache folder after the directory of each kernel file as it was imported, without
+# resolving links, so a tree reached by two spellings (a symlink, as in a worktree's PYTHONPATH)
+# would compile once for each; loading the kernel modules from the resolved folder gives one.
+__path__[:] = [str(_Path(p).resolve()) for p in __path__]
+
+from motorde.kernels.cache import configure as _configure_cache  # noqa: E402
 
 _configure_cache()

@@ -97,6 +97,18 @@ def test_an_edit_to_a_called_file_recompiles_and_an_unchanged_tree_hits(tmp_path
     assert _run(root, base) == first | {"hits": 1}, "the first tree's directory is still there"
 
 
+def test_a_tree_reached_through_a_symlink_shares_its_cache(tmp_path):
+    # numba names the cache folder after the file's directory as imported: the package loads its
+    # modules from the resolved path, so a linked spelling of the same tree finds its machine code
+    root = _tree(tmp_path / "src")
+    link = tmp_path / "link"
+    link.symlink_to(root, target_is_directory=True)
+    base = tmp_path / "numba-cache"
+    assert _run(root, base)["hits"] == 0
+    key = cache.source_key(root / "motorde" / "kernels")
+    assert _run(link, base) == {"value": 11, "hits": 1, "dir": str(base / key)}
+
+
 def test_without_the_keyed_directory_numba_keeps_the_stale_caller(tmp_path):
     # why the key exists: numba checks loop.py's own time and size, which the edit left alone
     root = _tree(tmp_path / "src", keyed=False)

@@ -121,7 +121,8 @@ def distinct_indices_lanes(st, n_pop, k, R):
     (n_pop, n_pop) block drawn in lockstep.
 
     Each uniform key is the 53-bit integer behind ``random()`` (the double is that integer times
-    2^-53, so the two orders agree, ties included), so the keys are compared as integers. Row i's draws are state steps i n_pop + 1 .. (i + 1) n_pop of st, so lane i starts from the
+    2^-53, so the two orders agree, ties included), so the keys are compared as integers. Row
+    i's draws are state steps i n_pop + 1 .. (i + 1) n_pop of st, so lane i starts from the
     state i jumps of n_pop steps on (``pcg_jump``) and takes one plain PCG64 step per column j;
     the loop over lanes, innermost, is vectorised (4 lanes a ymm register with AVX-512 VL:
     vpmullq, vpmuludq for the high half, vprorvq for the output rotation, vpminuq / vpmaxuq).

@@ -40,7 +40,7 @@ def test_kernel_picks_the_same_seeds():
     mem = _memory20(problem)
     X = np.empty((25, 6))
     aX, aJ = np.ascontiguousarray(mem.X), np.ascontiguousarray(mem.J)
-    K.induced_population(np.random.default_rng(1), X, aX, aJ, 20, True, np.zeros(6), 12, np.zeros(6),
+    K.induced_population(K.pcg_state(np.random.default_rng(1)), X, aX, aJ, 20, True, np.zeros(6), 12, np.zeros(6),
                          np.ones(6), 0.8, 0.2, 2.0)
     assert np.array_equal(X[:12], member_rows(ORDER[ORDER <= 11] / 19.0))
 
@@ -70,7 +70,7 @@ def test_without_memory_the_previous_choice_or_nothing_carries_over(carry):
         assert np.array_equal(X0, draws)
     # the kernel: a (6,) previous is row 0, a (0,) one (SEEDPREV_NONE) seeds nothing
     X = np.empty((25, 6))
-    K.induced_population(np.random.default_rng(5), X, np.empty((0, 6)), np.empty((0, 2)), 0, False,
+    K.induced_population(K.pcg_state(np.random.default_rng(5)), X, np.empty((0, 6)), np.empty((0, 2)), 0, False,
                          previous if carry == "previous" else np.empty(0), 12, np.zeros(6), np.ones(6),
                          0.8, 0.2, 2.0)
     assert np.array_equal(X, X0)
