@@ -71,7 +71,9 @@ def _run(root: Path, base: Path | None) -> dict:
     env = {k: v for k, v in os.environ.items() if k != cache.ENV}
     if base is not None:
         env[cache.ENV] = str(base)
-    p = subprocess.run([sys.executable, "-c", PROBE], cwd=root, env={**env, "PYTHONPATH": str(root)},
+    # run from outside the tree: the working directory (first on sys.path) is always resolved, so
+    # only PYTHONPATH decides the spelling of the path the package is imported by
+    p = subprocess.run([sys.executable, "-c", PROBE], cwd=root.parent, env={**env, "PYTHONPATH": str(root)},
                        capture_output=True, text=True)
     assert p.returncode == 0, p.stderr[-3000:]
     return json.loads(p.stdout.strip().splitlines()[-1])
