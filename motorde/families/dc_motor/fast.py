@@ -2,7 +2,7 @@
 "mde", "nsga2" and "pso".
 
 :func:`encode_options` maps the resolved config onto the integer/float option codes of
-:mod:`motorde.kernels.dc_kernels` (and :func:`encode_moo_options` NSGA-II's / PSO's params onto
+:mod:`motorde.kernels.dc` (and :func:`encode_moo_options` NSGA-II's / PSO's params onto
 its settings array); :func:`fast_closed_loop` draws the measurement noise, calls the whole-run
 kernel and builds the same :class:`~motorde.families.dc_motor.result.ClosedLoopResult` (row keys,
 array names and shapes) as the numpy reference, through the same ``summarise_run``.
@@ -21,7 +21,7 @@ engine therefore see the same random numbers; their trajectories separate only w
 last-bit difference of J1/J2 (einsum's summation order) flips a comparison. For NSGA-II and PSO
 the kernel's result is the one of the numpy optimisers on the numba-evaluated window problem
 (``dc_motor.closed_loop(..., whole_run=False)``), bit for bit: both take their powers from the C
-library's pow (``core.portable.power``, ``dc_kernels.np_scalar_power``), never from numpy's
+library's pow (``core.portable.power``, ``dc.scalar.np_scalar_power``), never from numpy's
 CPU-dispatched loop.
 """
 from __future__ import annotations
@@ -38,7 +38,7 @@ from motorde.core.seeding import STREAM_NOISE, STREAM_OPTIMISER, run_generator
 from motorde.families.dc_motor.options import (CONSTRAINT_U, CONSTRAINT_U_OVER, DECISION_SETS, NDS_COUNTS, SEED_PREVIOUS,
                                            TIMINGS)
 from motorde.families.dc_motor.result import ClosedLoopResult, summarise_run
-from motorde.kernels import dc_kernels as K
+from motorde.kernels import dc as K
 from motorde.optimisers import de_variants as dv
 from motorde.optimisers import pso
 from motorde.optimisers.decision import DECISION_RULES, RANKINGS
@@ -93,7 +93,7 @@ MOO_CODED: dict[str, tuple[tuple[str, ...], int, str]] = {
 
 
 def encode_options(cfg: dict, variant: dict | None) -> tuple[np.ndarray, np.ndarray]:
-    """(iopt (N_IOPT,) int64, fopt (N_FOPT,) float64) for :func:`dc_kernels.run_closed_loop`;
+    """(iopt (N_IOPT,) int64, fopt (N_FOPT,) float64) for :func:`dc.loop.run_closed_loop`;
     ``variant`` None (NSGA-II, PSO): the DE variant's slots stay 0."""
     pl, ct, wn, o, mm, dc, fl = (cfg[k] for k in ("plant", "controller", "window", "optimiser", "memory",
                                                   "decision", "filter"))
@@ -141,7 +141,7 @@ def encode_options(cfg: dict, variant: dict | None) -> tuple[np.ndarray, np.ndar
 
 
 def encode_moo_options(cfg: dict, algorithm: str, params: dict) -> np.ndarray:
-    """mopt (N_MOPT,) float64 for :func:`dc_kernels.run_closed_loop_moo`: the settings the registry
+    """mopt (N_MOPT,) float64 for :func:`dc.loop.run_closed_loop_moo`: the settings the registry
     gives ``nsga2.nsga2_optimise`` / ``pso.pso_optimise`` (its dataclass defaults where ``params``
     is silent), the nulls resolved as the optimisers do: p_m = 1 / D, n_leaders = NP, no v_max
     limit (encoded as 0)."""
@@ -176,32 +176,25 @@ def loaded(kernel, args: tuple) -> float:
     or compiled) and return the seconds that took: 0 after the first run of a process. A run's
     ``wall_seconds`` leaves it out, so that it is the run's own time (the first run of a process
     would otherwise carry the ~0.2-0.7 s of the cache load, docs/performance.md)."""
-    # the callers pass fixed types but for the stream (a Generator or a state array): that is the key
-    key = (kernel, type(args[0]))
-    if key in _LOADED:
+    # the callers pass the same argument types every run, so the kernel is the key
+    if kernel in _LOADED:
         return 0.0
     t = time.perf_counter()
     kernel.compile(tuple(numba.typeof(a) for a in args))
-    _LOADED.add(key)
+    _LOADED.add(kernel)
     return time.perf_counter() - t
 
 
 def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
-                     base_seed: int, baseline: bool = False) -> ClosedLoopResult:
+                     base_seed: int) -> ClosedLoopResult:
     """``dc_motor.closed_loop`` for algorithm "mde", "nsga2" or "pso", the whole loop in one
     compiled call.
 
     Same signature and the same ``ClosedLoopResult(row, arrays)`` as the reference. The kernel
-    draws the optimiser stream inline and evaluates the population in lockstep (SIMD). For
-    "mde", ``baseline=True`` runs the engine before that (the Generator called per draw,
-    candidates one by one), for bench/bench_dc_motor.py: both give the same floats. (The
-    baseline of "nsga2" and "pso" is the Python loop, ``dc_motor.closed_loop(..., whole_run=False)``.)
+    draws the optimiser stream inline and evaluates the population in lockstep (SIMD).
     """
     if algorithm != "mde" and algorithm not in MOO_ALGORITHMS:
         raise ValueError(f"the numba engine runs algorithms mde, {', '.join(MOO_ALGORITHMS)}, got {algorithm!r}")
-    if baseline and algorithm != "mde":
-        raise ValueError("baseline=True is the Generator-drawn MDE engine; for nsga2 / pso use "
-                         "dc_motor.closed_loop(..., whole_run=False)")
     t0 = time.perf_counter()
     pl, ct, wn = cfg["plant"], cfg["controller"], cfg["window"]
     dt = pl["dt"]
@@ -220,10 +213,10 @@ def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
     t = np.arange(n + 1) * dt
     p_true = np.ascontiguousarray(true_parameters(t, pl["drift"], pl["load"], tuple(pl["load_window"])))
     wq = quadrature_weights(nw, dt, wn["quadrature"])
-    stream = rng if baseline else K.pcg_state(rng)
+    stream = K.pcg_state(rng)
     x0 = np.asarray(pl["x0"], float)
     if algorithm == "mde":
-        args = (stream, iopt, fopt, x0, z, noise_std, p_true, p_min, p_max, wq, scale, not baseline)
+        args = (stream, iopt, fopt, x0, z, noise_std, p_true, p_min, p_max, wq, scale)
         t0 += loaded(K.run_closed_loop, args)
         out = K.run_closed_loop(*args)
     else:
@@ -232,8 +225,7 @@ def fast_closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int,
         t0 += loaded(K.run_closed_loop_moo, args)
         out = K.run_closed_loop_moo(*args)
     x, y, u, p_applied, p_raw, win_arr, front_X, front_J, n_eval, diverged, fronts = out
-    if not baseline:
-        K.set_pcg_state(rng, stream)
+    K.set_pcg_state(rng, stream)
     win = {name: win_arr[i].copy() for i, name in
            enumerate(("J1", "J2", "n_front", "n_feasible", "chosen_feasible"))}
 
