@@ -36,24 +36,33 @@ def clone(tmp_path_factory):
 
 
 def _share_kernel_cache(src: Path, dest: Path) -> None:
-    """numba's machine code of this checkout's kernels, for the clone's identical kernel files.
+    """numba's machine code of this checkout's kernels, for a clone whose kernel sources are the
+    same bytes: into the clone's own cache directory (``<clone>/.numba``, the base of
+    ``kernels.cache``), under the folder names numba gives the clone's kernel folders.
 
-    numba keys its cache on a source file's modification time and size, so a clone would compile
-    the CVT kernels that stats re-simulates with (~8 s of CPU) although its sources are the same
-    bytes. Only a file whose bytes equal this checkout's gets this checkout's time and cache
-    entries; any other is compiled from its own source, as a fresh clone would."""
-    for mine in (src / "motorde" / "kernels").rglob("*.py"):
-        theirs = dest / mine.relative_to(src)
-        if not theirs.is_file() or theirs.read_bytes() != mine.read_bytes():
-            continue
-        cache = mine.parent / "__pycache__"
-        entries = list(cache.glob(f"{mine.stem}.*.nb[ic]")) if cache.is_dir() else []
-        if entries:
-            (theirs.parent / "__pycache__").mkdir(exist_ok=True)
-            for e in entries:
-                shutil.copy2(e, theirs.parent / "__pycache__" / e.name)
-            st = mine.stat()
-            os.utime(theirs, ns=(st.st_atime_ns, st.st_mtime_ns))
+    numba names a cache folder after the kernel folder's path and checks each source file's
+    modification time and size, so a clone would compile the CVT kernels that stats re-simulates
+    with (~8 s of CPU). With other kernel sources (another key) nothing is shared, and the clone
+    compiles from its own source, as a fresh clone does."""
+    from numba.core import config
+    from numba.core.caching import _CacheLocator
+
+    from motorde.kernels import cache as kernel_cache
+
+    mine_pkg, theirs_pkg = src / "motorde" / "kernels", dest / "motorde" / "kernels"
+    key = kernel_cache.source_key(mine_pkg)
+    if kernel_cache.source_key(theirs_pkg) != key:
+        return
+    have, want = Path(config.CACHE_DIR), dest / ".numba" / key
+    for mine in mine_pkg.rglob("*.py"):
+        theirs = theirs_pkg / mine.relative_to(mine_pkg)
+        st = mine.stat()
+        os.utime(theirs, ns=(st.st_atime_ns, st.st_mtime_ns))  # the stamp numba checks
+    for folder in {p.parent for p in mine_pkg.rglob("*.py")}:
+        cached = have / _CacheLocator.get_suitable_cache_subpath(str(folder / "x.py"))
+        if cached.is_dir():
+            theirs = theirs_pkg / folder.relative_to(mine_pkg)
+            shutil.copytree(cached, want / _CacheLocator.get_suitable_cache_subpath(str(theirs / "x.py")))
 
 
 def _stats(clone: Path, *args: str) -> subprocess.CompletedProcess:
@@ -63,7 +72,8 @@ def _stats(clone: Path, *args: str) -> subprocess.CompletedProcess:
             " submodule_search_locations=['cli']); m = importlib.util.module_from_spec(spec);"
             " sys.modules['motorde_cli'] = m; spec.loader.exec_module(m);"
             " from motorde_cli.main import app; sys.argv = ['motorde'] + sys.argv[1:]; app()")
-    return subprocess.run([sys.executable, "-c", code, "stats", "results", "--quiet", *args], cwd=clone,
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(clone / ".numba")}  # the clone's own (_share_kernel_cache)
+    return subprocess.run([sys.executable, "-c", code, "stats", "results", "--quiet", *args], cwd=clone, env=env,
                           capture_output=True, text=True, timeout=900)
 
 
