@@ -27,7 +27,18 @@ if hasattr(typer.core.TyperArgument, "display_type_rich"):
 
 class FullHelpGroup(typer.core.TyperGroup):
     """The command list of `motorde --help` with each command's whole summary (the first paragraph
-    of its docstring), wrapped to the terminal, instead of click's cut at ~45 characters with "..."."""
+    of its docstring), wrapped to the terminal, instead of click's cut at ~45 characters with "...".
+
+    It also takes ``--plugin MODULE`` anywhere on the line (before ``--``), for every command:
+    the plugins are imported before the command parses its own arguments, so a plugin's family
+    or optimiser is known to each of them (docs/plugins.md)."""
+
+    def parse_args(self, ctx, args):
+        from motorde_cli.plugin_args import load_cli_plugins
+
+        args = load_cli_plugins(list(args), resilient=ctx.resilient_parsing,
+                                fail=lambda message: (print_error(console, message), ctx.exit(2)))
+        return super().parse_args(ctx, args)
 
     def format_commands(self, ctx, formatter) -> None:
         import inspect
@@ -63,7 +74,10 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def _main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
-                                       help="Print the version and exit.")) -> None:
+                                       help="Print the version and exit."),
+          plugin: Optional[List[str]] = typer.Option(None, "--plugin", metavar="MODULE",
+                                                     help="Import a plugin module or .py file first (repeatable; "
+                                                          "accepted anywhere on the line; docs/plugins.md).")) -> None:
     """Reproduce the DC-motor on-line tuning and CVT concurrent design papers."""
 
 

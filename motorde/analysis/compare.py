@@ -106,6 +106,20 @@ def split_point(name: str) -> tuple[str, str]:
     return base, point
 
 
+def identify(runs: pd.DataFrame, name: str | None, base_seed: float, source: str) -> pd.DataFrame:
+    """A copy of ``runs`` with what :func:`compare` groups and pairs by: ``experiment`` (the base
+    name), ``point`` (the sweep point label, '' outside a sweep), ``base_seed`` and ``source``.
+    ``name``: the experiment folder's name; None takes each row's own ``experiment``."""
+    df = runs.copy()
+    names = df["experiment"].astype(str) if name is None else pd.Series(str(name), index=df.index)
+    parts = names.map(split_point)
+    df["experiment"] = parts.map(lambda bp: bp[0])
+    df["point"] = parts.map(lambda bp: bp[1])
+    df["base_seed"] = base_seed
+    df["source"] = source
+    return df
+
+
 def load_runs(results_dirs: list[Path]) -> tuple[pd.DataFrame, list[str]]:
     """Every run of every ``<dir>/<experiment>/runs.csv`` under ``results_dirs``, one frame.
 
@@ -117,13 +131,7 @@ def load_runs(results_dirs: list[Path]) -> tuple[pd.DataFrame, list[str]]:
     frames, warnings = [], []
     for d in results_dirs:
         for name, exp in load_results(Path(d), warnings).items():
-            df = exp.runs.copy()
-            base, point = split_point(name)
-            df["experiment"] = base
-            df["point"] = point
-            df["base_seed"] = exp.config.get("base_seed", np.nan)
-            df["source"] = str(exp.dir)
-            frames.append(df)
+            frames.append(identify(exp.runs, name, exp.config.get("base_seed", np.nan), str(exp.dir)))
     frame = pd.concat(frames, ignore_index=True, sort=False)
     dup = frame.duplicated(["experiment", "point", "algorithm", "variant", "seed"] +
                            (["problem"] if "problem" in frame else []), keep="last")
@@ -234,7 +242,8 @@ def _unpaired_reason(la: str, lb: str, ga: pd.DataFrame, gb: pd.DataFrame, a: pd
         return "seeds differ (" + "; ".join(x for x in (f"only {la}: {compact_seeds(only_a)}" if only_a else "",
                                                          f"only {lb}: {compact_seeds(only_b)}" if only_b else "")
                                              if x) + ")"
-    sa, sb = set(ga["base_seed"].dropna()), set(gb["base_seed"].dropna())
+    # a frame without base_seed (runs.csv as it is) cannot tell: no reason given, pairing by seed
+    sa, sb = ({*g["base_seed"].dropna()} if "base_seed" in g else set() for g in (ga, gb))
     if sa and sb and sa != sb:  # seed i of different base seeds shares no random numbers
         return f"base seeds differ ({', '.join(map(str, sorted(sa)))} vs {', '.join(map(str, sorted(sb)))})"
     return ""

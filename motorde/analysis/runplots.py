@@ -230,9 +230,11 @@ def make_sweep_error_band(base: str, members: list, variants: list[str] | None =
 def plot_run(run, out: Path, t: float | None = None) -> list[Path]:
     """Every per-run figure of ``run`` (a run_lookup.FoundRun) into ``out``; PNG and PDF."""
     exp = run.experiment
-    if exp.family != "dc_motor":
-        raise UserError(f"--run: {run.run_id} is a {exp.family} run; plot draws DC-motor runs")
     arr = run.arrays()
+    if exp.family != "dc_motor":
+        if arr is None:
+            raise UserError(f"--run: {exp.name}/{run.run_id}: per-run arrays not found ({exp.dir}/runs/{run.run_id}.npz)")
+        return plot_arrays(arr, Path(out), run.run_id, f"{exp.name} {run.row['variant']} seed {int(run.row['seed'])}")
     if arr is None:
         raise UserError(f"--run: {exp.name}/{run.run_id}: per-run arrays not found ({exp.dir}/runs/{run.run_id}.npz); "
                         "only runs.csv is kept in git, re-run the config to recreate them")
@@ -252,3 +254,35 @@ def plot_run(run, out: Path, t: float | None = None) -> list[Path]:
     for name, fig in figs:
         paths += save(fig, out, f"{run.run_id}_{name}")
     return paths
+
+
+def plot_arrays(arr: dict, out: Path, stem: str, title: str) -> list[Path]:
+    """One figure per stored array of a run of any family: a 1-D array as a line, a 2-D array as one
+    line per column, against ``t`` when the run stores a time axis of that length (else the sample
+    index). Scalars and arrays of more dimensions are listed in the figure of the scalars' values."""
+    t = np.asarray(arr["t"], float) if "t" in arr and np.ndim(arr["t"]) == 1 else None
+    paths: list[Path] = []
+    for key in sorted(arr):
+        a = np.asarray(arr[key])
+        if key == "t" or a.dtype.kind not in "biuf" or a.ndim not in (1, 2) or a.shape[0] < 2:
+            continue
+        a = a.astype(float)
+        x = t if t is not None and len(t) == a.shape[0] else np.arange(a.shape[0])
+        fig, ax = plt.subplots(figsize=(6.4, 3.2))
+        cols = a[:, None] if a.ndim == 1 else a
+        for j in range(cols.shape[1]):
+            ax.plot(x, cols[:, j], lw=0.9, label=f"{key}[{j}]" if cols.shape[1] > 1 else key)
+        ax.set_xlabel("t [s]" if x is t else "sample")
+        ax.set_ylabel(key)
+        ax.set_title(f"{title}: {key}", fontsize=9)
+        if 1 < cols.shape[1] <= 12:
+            ax.legend(fontsize=7, ncol=min(4, cols.shape[1]), frameon=False)
+        fig.tight_layout()
+        paths += save(fig, out, f"{stem}_{_file_safe(key)}")
+    if not paths:
+        raise UserError(f"--run: {stem}: no array of one or two dimensions to draw (keys: {', '.join(sorted(arr))})")
+    return paths
+
+
+def _file_safe(key: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_." else "-" for ch in key)

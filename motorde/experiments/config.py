@@ -17,9 +17,10 @@ from typing import Any
 
 import yaml
 
+from motorde.core import plugins
 from motorde.core.errors import ConfigError, UserError
 from motorde.core.schema import REQUIRED, Field, resolve
-from motorde.experiments.families import FAMILY_MODULES, get_family
+from motorde.experiments.families import FAMILY_MODULES, family_names, get_family
 # the limits are re-exported here: config is where users look them up
 from motorde.experiments.limits import (MAX_NAME_LENGTH, MAX_RUN_BYTES, MAX_RUNS, MAX_STEPS,  # noqa: F401
                                         check_resolved_copy, check_run_bytes, check_time_grid)
@@ -52,7 +53,22 @@ def common_schema(family_names: tuple[str, ...]) -> dict:
         "algorithms": Field(list, REQUIRED, "Algorithms (and their variants) to run."),
         "sweep": Field(dict, {}, "Grid of config keys to sweep: {dotted.key: [values]}; every point of the "
                        "grid runs as experiment <experiment>__<key>=<value>... in its own folder."),
+        "plugins": Field(list, [], "Plugin modules (or .py files) to import first, in every worker too; "
+                         "with `motorde --plugin` (docs/plugins.md).", item=Field(str, REQUIRED)),
     }
+
+
+def load_config_plugins(raw: dict) -> list[str]:
+    """Import the plugins ``raw`` names (``plugins:``) and those of ``motorde --plugin`` (ConfigError
+    for a malformed list, PluginError for a plugin that fails); returns the combined list, each once."""
+    listed = raw.get("plugins", [])
+    if listed is None:
+        listed = []
+    if not isinstance(listed, list) or not all(isinstance(s, str) and s for s in listed):
+        raise ConfigError("plugins", listed, "a list of plugin module names or .py files")
+    combined = list(dict.fromkeys([*listed, *plugins.requested()]))
+    plugins.load(combined)
+    return combined
 
 
 def check_run_count(points: list["SweepPoint"]) -> None:
@@ -245,12 +261,16 @@ def load_yaml(path: str | Path) -> dict:
 
 
 def _resolve_one(raw: dict) -> dict:
+    raw = dict(raw)
+    raw["plugins"] = load_config_plugins(raw)  # before the family: a plugin may provide it
     fam_name = raw.get("family", "dc_motor")
     if not isinstance(fam_name, str) or fam_name not in FAMILY_MODULES:
-        raise ConfigError("family", fam_name, "one of " + ", ".join(FAMILY_MODULES))
+        raise ConfigError("family", fam_name, "one of " + ", ".join(family_names()))
     fam = get_family(fam_name)
-    schema = {**common_schema(tuple(FAMILY_MODULES)), **fam.SCHEMA}
+    schema = {**common_schema(family_names()), **fam.SCHEMA}
     cfg = resolve(schema, raw)
+    if not cfg["plugins"]:  # absent when none: configs without plugins resolve (and hash) as before
+        del cfg["plugins"]
     _check_names(cfg["algorithms"])
     cfg["algorithms"] = fam.resolve_algorithms(cfg["algorithms"])
     fam.check(cfg)
@@ -297,7 +317,7 @@ def resolve_points(raw: dict) -> tuple[dict, list["SweepPoint"]]:
 
 # --- parameter sweeps ---------------------------------------------------------------------------
 
-NOT_SWEEPABLE = set(EXECUTION_KEYS) | {"experiment", "family", "sweep", "algorithms"}
+NOT_SWEEPABLE = set(EXECUTION_KEYS) | {"experiment", "family", "sweep", "algorithms", "plugins"}
 MAX_SWEEP_POINTS = 10_000  # each point is resolved on its own: ~1 ms each
 _INDEXED = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
@@ -439,7 +459,7 @@ def point_name(experiment: str, items: list[tuple[str, Any]]) -> str:
 
 def expand_sweep(raw: dict, base: dict) -> list[SweepPoint]:
     fam = get_family(base["family"])
-    schema = {**common_schema(tuple(FAMILY_MODULES)), **fam.SCHEMA}
+    schema = {**common_schema(family_names()), **fam.SCHEMA}
     sweep = raw["sweep"]
     keys, canon, grids = [], [], []
     for key, values in sweep.items():
@@ -532,9 +552,32 @@ def hashed_settings(cfg: dict) -> dict:
     return out
 
 
+def used_plugins(cfg: dict, algorithm: dict | None = None, variant: dict | None = None) -> dict[str, str]:
+    """{plugin: version} of the plugins a run of ``cfg`` (or of its ``algorithm``/``variant``) uses:
+    those the config names (``plugins:``, ``--plugin``), and the ones that registered its family,
+    algorithm or variant (an installed plugin need not be named). Empty for motorde's own."""
+    names = [plugins.module_name(s) for s in cfg.get("plugins", [])]
+    wanted = [("family", cfg.get("family", "dc_motor"))]
+    entries = [algorithm] if algorithm is not None else cfg.get("algorithms", [])
+    for a in entries:
+        wanted.append(("optimiser", a["name"]))
+        for v in [variant] if variant is not None else a.get("variants", []):
+            wanted.append(("variant", v["name"]))
+    fam = get_family(cfg.get("family", "dc_motor"))
+    if hasattr(fam, "used_names"):  # e.g. the plant and controller a generic family's config names
+        wanted += list(fam.used_names(cfg))
+    names += [o for kind, n in wanted if (o := plugins.owner(kind, n)) not in (None, plugins.BUILTIN)]
+    versions = plugins.loaded()
+    return {n: versions.get(n, "unknown") for n in sorted(set(names))}
+
+
 def config_hash(cfg: dict) -> str:
-    """Hash of everything that can change results (execution-only keys removed)."""
-    core = {k: v for k, v in hashed_settings(cfg).items() if k not in EXECUTION_KEYS}
+    """Hash of everything that can change results (execution-only keys removed). The plugins
+    count by name and version, and only when there are any (configs without keep their hash)."""
+    core = {k: v for k, v in hashed_settings(cfg).items() if k not in EXECUTION_KEYS + ("plugins",)}
+    used = used_plugins(cfg)
+    if used:
+        core["plugins"] = used
     return stable_hash({"results_version": RESULTS_VERSION, **core})[:16]
 
 

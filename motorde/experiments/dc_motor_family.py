@@ -5,7 +5,7 @@ from motorde.core.errors import ConfigError
 from motorde.core.schema import algorithm_entries, resolve
 from motorde.experiments import dc_motor
 from motorde.optimisers import registry
-from motorde.optimisers.de_variants import min_population
+from motorde.optimisers.de_variants import compiled, min_population
 
 SCHEMA = dc_motor.SCHEMA
 # options added after results/ was committed: left out of run keys while at their default
@@ -48,6 +48,9 @@ def check(cfg: dict) -> None:
         if entry["name"] != "mde":
             continue
         for j, v in enumerate(entry["variants"]):
+            if cfg["optimiser"]["engine"] == "numba" and not compiled(v["name"]):
+                raise ConfigError("optimiser.engine", "numba", f"numpy for variant {v['name']} (a plugin's DE "
+                                  f"variant has no compiled kernel; algorithms[{a}].variants[{j}])")
             need = min_population(v["name"])
             if NP < need:
                 raise ConfigError("optimiser.NP", NP, f"at least {need} for variant {v['name']} "

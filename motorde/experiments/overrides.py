@@ -50,6 +50,7 @@ def load_with_base(path: str | Path, _chain: tuple[Path, ...] = ()) -> dict:
     """The raw config of ``path`` with its ``base:`` chain merged underneath (``base`` removed)."""
     here = Path(path)
     raw = load_yaml(here)  # first: it names an unreadable file (symlink loop, mode 000) in one line
+    _plugin_files_beside(raw, here)
     key = here.resolve()
     if key in _chain:
         loop = " -> ".join(p.name for p in (*_chain[_chain.index(key):], key))
@@ -63,6 +64,15 @@ def load_with_base(path: str | Path, _chain: tuple[Path, ...] = ()) -> dict:
     if not target.is_file():
         raise ConfigError(f"{here}: base", base, f"an existing YAML file (looked for {target})")
     return deep_merge(load_with_base(target, (*_chain, key)), raw)
+
+
+def _plugin_files_beside(raw: dict, here: Path) -> None:
+    """A ``plugins:`` entry that is a relative ``.py`` path is relative to the config's folder (as
+    ``base:`` is), wherever the command runs from; module names are left as they are."""
+    listed = raw.get("plugins")
+    if isinstance(listed, list):
+        raw["plugins"] = [str(here.parent / s) if isinstance(s, str) and s.endswith(".py") and not Path(s).is_absolute()
+                          else s for s in listed]
 
 
 def reading_names(root: Path | None = None) -> list[str]:

@@ -42,10 +42,26 @@ def backend_session(cfg: dict) -> Iterator[None]:
                         f"{cfg.get('scheduler_timeout', 5.0):g} s (scheduler_timeout; {type(exc).__name__}: "
                         f"{first[:160]})") from None
     try:
+        _upload_plugins(client, cfg)
         with parallel_config(backend="dask"):
             yield
     finally:
         client.close()
+
+
+def _upload_plugins(client, cfg: dict) -> None:
+    """Send each single-file plugin of ``cfg`` to every Dask worker (which puts it on its path),
+    so a worker on another machine imports the same file; an installed plugin must be installed
+    on the workers as well (docs/plugins.md)."""
+    from motorde.core import plugins
+
+    for spec in cfg.get("plugins", []):
+        path = plugins.source_file(plugins.module_name(spec))
+        if path is not None:
+            try:
+                client.upload_file(path, load=False)
+            except TypeError:  # distributed before 2023.4 has no load=
+                client.upload_file(path)
 
 
 def map_tasks(fn: Callable, tasks: Iterable[tuple], cfg: dict) -> Iterator:

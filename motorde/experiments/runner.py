@@ -21,9 +21,10 @@ import pandas as pd
 from threadpoolctl import threadpool_limits
 
 import motorde
+from motorde.core import plugins
 from motorde.core.errors import ConfigError, UserError, did_you_mean
 from motorde.core.machine import row_fingerprint
-from motorde.experiments.config import SweepPoint, config_hash, resolve_points
+from motorde.experiments.config import SweepPoint, config_hash, resolve_points, used_plugins
 from motorde.experiments.overrides import blame_set, compose, parse_set
 from motorde.experiments.families import get_family
 from motorde.experiments.store import (COMMON_COLUMNS, Claims, RunSpec, check_output_folder, label_columns,
@@ -110,12 +111,18 @@ def compute_run(cfg: dict, spec: RunSpec, provenance: dict, labels: dict | None 
     worker then exits when that process dies (:func:`_watch_parent`)."""
     if parent is not None and parent != os.getpid():
         _watch_parent(parent)
+    # a worker process starts without the plugins the batch process imported: the resolved
+    # config names them (plugins: and --plugin), installed ones come by entry point
+    plugins.load(cfg.get("plugins", []))
     fam = get_family(spec.family)
     _one_blas_thread()
     row, arrays = fam.execute(cfg, spec.algorithm, spec.variant, spec.seed)
     # the fingerprint of the process that computed the run (a Dask worker may be another machine)
+    used = used_plugins(cfg, spec.algorithm, spec.variant)
+    # the versions this process imported (a Dask worker's own install); only when plugins are used
+    prov = {**provenance, "plugins": ";".join(f"{n}={v}" for n, v in used.items())} if used else provenance
     full = {"experiment": spec.experiment, "algorithm": spec.algorithm["name"], "variant": spec.variant["name"],
-            "seed": spec.seed, **label_columns(labels or {}), **row, **provenance, **row_fingerprint(),
+            "seed": spec.seed, **label_columns(labels or {}), **row, **prov, **row_fingerprint(),
             "run_key": spec.key}
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)

@@ -35,11 +35,12 @@ import yaml
 
 from motorde.core.errors import UserError
 from motorde.core.machine import FINGERPRINT_COLUMNS
-from motorde.experiments.config import EXECUTION_KEYS, RESULTS_VERSION, hashed_settings, stable_hash
+from motorde.experiments.config import EXECUTION_KEYS, RESULTS_VERSION, hashed_settings, stable_hash, used_plugins
 
 COMMON_COLUMNS = ["experiment", "algorithm", "variant", "seed"]
 # the machine a run computed on (core.machine.FINGERPRINT_COLUMNS) sits among the provenance
-PROVENANCE_COLUMNS = ["motorde_version", "git_commit", *FINGERPRINT_COLUMNS, "config_hash", "run_key"]
+# plugins: name=version;... of the plugins a run used (a column only when some run used one)
+PROVENANCE_COLUMNS = ["motorde_version", "git_commit", "plugins", *FINGERPRINT_COLUMNS, "config_hash", "run_key"]
 TIMING_COLUMNS = ["wall_seconds"]
 
 
@@ -60,10 +61,13 @@ class RunSpec:
 
 def run_key(cfg: dict, algorithm: dict, variant: dict, seed: int) -> str:
     settings = {k: v for k, v in hashed_settings(cfg).items()
-                if k not in EXECUTION_KEYS + ("algorithms", "experiment", "sweep")}
+                if k not in EXECUTION_KEYS + ("algorithms", "experiment", "sweep", "plugins")}
     alg = {"name": algorithm["name"], "params": algorithm.get("params", {})}
-    return stable_hash({"v": RESULTS_VERSION, "settings": settings, "algorithm": alg, "variant": variant,
-                        "seed": int(seed)})
+    key = {"v": RESULTS_VERSION, "settings": settings, "algorithm": alg, "variant": variant, "seed": int(seed)}
+    used = used_plugins(cfg, algorithm, variant)
+    if used:  # only then: runs of motorde's own families and algorithms keep their keys
+        key["plugins"] = used
+    return stable_hash(key)
 
 
 def _current_umask() -> int:

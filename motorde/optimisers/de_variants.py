@@ -14,7 +14,9 @@ from typing import Callable
 
 import numpy as np
 
+from motorde.core import plugins
 from motorde.core.choices import choices
+from motorde.core.errors import UserError
 
 # The option lists of this module; a value's position is its code in the numba kernel
 # (``kernels.dc_kernels.MUT_*``, ``CROSS_*``, ``BH_*``).
@@ -118,7 +120,7 @@ class Variant:
 
 
 _M, _C = MUTATIONS, CROSSOVERS
-VARIANTS: dict[str, Variant] = {
+VARIANTS: plugins.Registry = plugins.Registry("variant", {
     "rand/1/bin": Variant("rand/1/bin", 3, _M.rand_1, _C.bin, False, False),
     "best/1/bin": Variant("best/1/bin", 2, _M.best_1, _C.bin, True, False),
     "rand/1/exp": Variant("rand/1/exp", 3, _M.rand_1, _C.exp, False, False),
@@ -128,7 +130,31 @@ VARIANTS: dict[str, Variant] = {
     "current-to-best/1": Variant("current-to-best/1", 2, _M.current_to_best_1, _C.none, True, True),
     "current-to-rand/1": Variant("current-to-rand/1", 3, _M.current_to_rand_1, _C.none, False, True),
     "rand/2/dir": Variant("rand/2/dir", 4, _M.rand_2_dir, _C.none, False, False, uses_order=True),
-}
+})
+
+
+def register_variant(name: str, mutate: Callable, n_indices: int, crossover: str = CROSSOVERS.bin,
+                     uses_best: bool = False, uses_K: bool = False, uses_order: bool = False) -> None:
+    """Add DE variant ``name`` for algorithm mde (numpy engine only: the compiled loop knows the
+    built-in mutations alone; docs/plugins.md, "A DE variant").
+
+    ``mutate(X, R, best, order, F, K) -> V``: X (NP, D) the population, R (NP, n_indices) distinct
+    random indices (each row also different from the row index; R[:, 0] is the base vector),
+    best (D,) the best member, order (NP,) rank positions (0 = best); V (NP, D) the mutants,
+    which ``crossover`` (one of CROSSOVERS) then mixes with X."""
+    if not callable(mutate):
+        raise UserError(f"DE variant {name!r}: mutate is not callable")
+    if not isinstance(n_indices, int) or isinstance(n_indices, bool) or not 1 <= n_indices <= 16:
+        raise UserError(f"DE variant {name!r}: n_indices {n_indices!r} is not valid; allowed: an integer in [1, 16]")
+    if crossover not in CROSSOVERS:
+        raise UserError(f"DE variant {name!r}: crossover {crossover!r} is not valid; allowed: {', '.join(CROSSOVERS)}")
+    VARIANTS.register(name, Variant(name, n_indices, name, crossover, uses_best, uses_K, uses_order))
+    _MUTATE[name] = mutate
+
+
+def compiled(name: str) -> bool:
+    """True if the compiled kernels know variant ``name`` (motorde's own, not a plugin's)."""
+    return name in VARIANTS and VARIANTS[name].mutation in MUTATIONS
 
 # DC eq. 26 typesets current-to-rand/1/bin with x_best (reading note 10); "printed" keeps it.
 _PRINTED_CTR_BIN = Variant("current-to-rand/1/bin", 2, _M.current_to_best_1, _C.bin, True, True)

@@ -18,13 +18,14 @@ PACKAGES = {"motorde": ROOT / "motorde", "motorde_cli": ROOT / "cli"}
 
 # rank of each layer; a module may import modules of its own rank or below
 LAYERS = {"core": 0, "plants": 1, "controllers": 1, "problems": 2, "optimisers": 3, "experiments": 4,
-          "analysis": 5, "cli": 6}
+          "analysis": 5, "api": 6, "cli": 6}
 KERNELS = "motorde.kernels"
 
-# The package entry point: ``motorde.run_experiment`` re-exports the runner's (a deferred import,
+# The package entry point: ``motorde.run_experiment`` re-exports the runner's, and ``motorde.run`` etc.
+# the API's (motorde/api.py, rank "api"), both deferred imports,
 # so ``import motorde`` stays light). The root package holds nothing else but ``__version__``,
 # which every layer may read, so it ranks as core apart from this one edge.
-ALLOWED = {("motorde", "motorde.experiments.runner")}
+ALLOWED = {("motorde", "motorde.experiments.runner"), ("motorde", "motorde.api")}
 
 # Known violations still to be removed, each with its reason. Empty: the last ones (the old
 # kernels/fast_loop.py) went when the config-to-kernel translation moved to experiments/. The test
