@@ -17,9 +17,9 @@ __all__ = ["run_experiment", "__version__", *_API]
 
 
 def run_experiment(config, **kwargs):
-    """Run an experiment config (path or mapping); see :func:`motorde.experiments.runner.run_experiment`
+    """Run an experiment config (path or mapping); see :func:`motorde.runner.runner.run_experiment`
     (and :func:`motorde.run`, the typed front)."""
-    from motorde.experiments.runner import run_experiment as _run
+    from motorde.runner.runner import run_experiment as _run
 
     return _run(config, **kwargs)
 

@@ -23,7 +23,7 @@ if TYPE_CHECKING:  # the heavy modules load on first use, so ``import motorde`` 
     from motorde.analysis.compare import Comparison
     from motorde.analysis.report import ReportResult
     from motorde.core.schema import Field
-    from motorde.experiments.runner import BatchReport
+    from motorde.runner.runner import BatchReport
 
 __all__ = ["RunResult", "run", "load_results", "summary", "compare", "report", "plot_run", "load_plugins",
            "register_family", "register_optimiser", "register_variant", "register_plant", "register_controller",
@@ -80,10 +80,10 @@ def run(config: "str | Path | Mapping", *, out: str | Path | None = None, seeds:
     called after each run. Raises UserError (ConfigError, PluginError) before anything is written
     when the config is invalid."""
     from motorde.analysis.compare import identify
-    from motorde.experiments.runner import run_experiment
+    from motorde.runner.runner import run_experiment
 
     if plugins:
-        from motorde.experiments.overrides import compose
+        from motorde.runner.overrides import compose
 
         # named in the config itself, so the workers import them and the run keys count them
         config, _ = compose(config, list(readings) if readings else None, list(sets) if sets else None)
@@ -188,7 +188,7 @@ def plot_run(results: str | Path, run_id: str | None = None, *, experiment: str 
 def register_family(name: str, module: ModuleType | str) -> None:
     """Add experiment family ``name``: a module (or its dotted name) with SCHEMA, resolve_algorithms,
     check, deterministic and execute (docs/plugins.md, "A family")."""
-    from motorde.experiments.families import register_family as _register
+    from motorde.families import register_family as _register
 
     _register(name, module)
 
