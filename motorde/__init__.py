@@ -11,7 +11,7 @@ __version__ = "0.1.0"
 _API = ("RunResult", "run", "load_results", "summary", "compare", "report", "plot_run", "load_plugins",
         "register_family", "register_optimiser", "register_variant", "register_plant", "register_controller",
         "register_section", "Field", "Population", "evaluate_population", "update_archive", "child_survives",
-        "merge")
+        "merge", "Plant", "Controller", "from_sympy")
 
 __all__ = ["run_experiment", "__version__", *_API]
 

@@ -23,20 +23,22 @@ if TYPE_CHECKING:  # the heavy modules load on first use, so ``import motorde`` 
     from motorde.analysis.compare import Comparison
     from motorde.analysis.report import ReportResult
     from motorde.core.schema import Field
+    from motorde.problems.online_window import Plant
     from motorde.runner.runner import BatchReport
 
 __all__ = ["RunResult", "run", "load_results", "summary", "compare", "report", "plot_run", "load_plugins",
            "register_family", "register_optimiser", "register_variant", "register_plant", "register_controller",
            "register_section", "Field", "Population", "evaluate_population", "update_archive", "child_survives",
-           "merge"]
+           "merge", "Plant", "Controller", "from_sympy"]
 
 # what an optimiser plugin builds with (docs/plugins.md): the population type, its evaluation
 # (constraint violation included), the external memory's update and Algorithm 2's selection
 _KIT = {"Field": "motorde.core.schema", "Population": "motorde.core.problem",
         "evaluate_population": "motorde.core.problem", "update_archive": "motorde.optimisers.archive",
-        "child_survives": "motorde.optimisers.selection", "merge": "motorde.optimisers.selection"}
+        "child_survives": "motorde.optimisers.selection", "merge": "motorde.optimisers.selection",
+        "Plant": "motorde.problems.online_window", "Controller": "motorde.problems.online_window",
+        "from_sympy": "motorde.problems.online_window"}
 
-Config = "str | Path | Mapping"
 
 
 @dataclass
@@ -65,7 +67,7 @@ def load_plugins(plugins: Iterable[str]) -> list[str]:
     return _plugins.request(list(plugins))
 
 
-def run(config: "str | Path | Mapping", *, out: str | Path | None = None, seeds: int | None = None,
+def run(config: str | Path | Mapping, *, out: str | Path | None = None, seeds: int | None = None,
         variants: Sequence[str] | None = None, jobs: int | None = None, backend: str | None = None,
         scheduler: str | None = None, readings: Sequence[str] | None = None, sets: Sequence[str] | None = None,
         plugins: Sequence[str] | None = None, force: bool = False,
@@ -213,23 +215,26 @@ def register_variant(name: str, mutate: Callable, n_indices: int, crossover: str
     _register(name, mutate, n_indices, crossover, uses_best, uses_K, uses_order)
 
 
-def register_plant(name: str, plant) -> None:
+def register_plant(name: str, plant: "Plant") -> None:
     """Add a plant for the generic on-line family (``family: online``): a
-    :class:`motorde.problems.online_window.Plant` (docs/plugins.md, "A plant")."""
+    :class:`motorde.problems.online_window.Plant` (build one by hand or with ``from_sympy``), checked
+    on registration: shapes, and the Jacobians against finite differences (docs/plugins.md, "A plant")."""
     from motorde.problems.online_window import register_plant as _register
 
     _register(name, plant)
 
 
-def register_controller(name: str, law: Callable, *, jit: Callable | None = None) -> None:
-    """Add a controller law ``u = law(t, x, r, p_hat)`` for the generic on-line family
-    (docs/plugins.md, "A controller")."""
+def register_controller(name: str, law: Callable, *, gains: Mapping[str, float] | None = None,
+                        jit: Callable | None = None) -> None:
+    """Add a control law ``u = law(t, x, r, P, gains)`` for the generic on-line family: the control
+    (N,) of each parameter estimate P (N, n_p) in the measured state x, for reference value r;
+    ``gains`` {name: default}; ``jit`` its one-candidate numba twin (docs/plugins.md, "A controller")."""
     from motorde.problems.online_window import register_controller as _register
 
-    _register(name, law, jit=jit)
+    _register(name, law, gains=dict(gains or {}), jit=jit)
 
 
-def register_section(name: str, build: Callable) -> None:
+def register_section(name: str, build: Callable[..., object]) -> None:
     """Add a report section: ``build(experiments) -> list[Block] | None`` for ``motorde stats``
     (docs/plugins.md, "A report section")."""
     from motorde.analysis.sections import register_section as _register

@@ -46,9 +46,13 @@ _entry_points_loaded = False
 _requested: list[str] = []                  # `motorde --plugin` (or api) for this process's configs
 
 
+SESSION = "__main__"  # registrations made outside any plugin's import (a script, a notebook)
+
+
 def current() -> str:
-    """The plugin being imported now, or :data:`BUILTIN` for motorde's own registrations."""
-    return _importing[-1] if _importing else BUILTIN
+    """The plugin being imported now, else :data:`SESSION` (motorde's own entries are claimed
+    with ``who=BUILTIN``)."""
+    return _importing[-1] if _importing else SESSION
 
 
 def claim(kind: str, name: str, who: str | None = None) -> None:
@@ -74,8 +78,12 @@ def owner(kind: str, name: str) -> str | None:
 
 
 def loaded() -> dict[str, str]:
-    """{plugin: version} of every plugin imported in this process, in import order."""
-    return dict(_versions)
+    """{plugin: version} of every plugin imported in this process, in import order (and
+    :data:`SESSION`, version "session", once something was registered outside a plugin)."""
+    out = dict(_versions)
+    if SESSION in _owners.values():
+        out[SESSION] = "session"
+    return out
 
 
 def _version_of(module_name: str, dist_version: str | None) -> str:

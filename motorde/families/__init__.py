@@ -25,6 +25,7 @@ FAMILY_MODULES: plugins.Registry = plugins.Registry("family", {
     "dc_motor": "motorde.families.dc_motor.family",
     "benchmarks": "motorde.families.benchmarks.family",
     "cvt": "motorde.families.cvt.family",
+    "online": "motorde.families.online.family",
 })
 
 REQUIRED = ("SCHEMA", "resolve_algorithms", "check", "deterministic", "execute")

@@ -130,16 +130,29 @@ def window_objectives(P: np.ndarray, w: WindowData, rule: str = "rectangle") -> 
     finite-difference test checks.
     """
     xb, S = simulate_window(P, w)
-    n = w.u.shape[0]
-    weights = quadrature_weights(n, w.dt, rule)
-    x_all = np.concatenate([w.x_start[None], w.x_meas])  # (n+1, 3)
+    weights = quadrature_weights(w.u.shape[0], w.dt, rule)
+    return objectives(xb, S, np.concatenate([w.x_start[None], w.x_meas]), weights)
+
+
+def objectives(xb: np.ndarray, S: np.ndarray, x_all: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """J = [J1, J2] (N, 2) and dJ1/dp_bar (N, D) of DC eqs. 3-4 for any model: xb (N, n+1, n_x) the
+    estimated states, S (N, n+1, D, n_x) their sensitivities (S[:, k, i, j] = d xb_j / d p_i),
+    x_all (n+1, n_x) the measured states, weights (n+1,) the quadrature."""
     with np.errstate(over="ignore", invalid="ignore"):
-        e = x_all[None] - xb                             # (N, n+1, 3)
-        inst_grad = -2.0 * np.einsum("nkij,nkj->nki", S, e)  # (N, n+1, 6), DC eq. 4
+        e = x_all[None] - xb                             # (N, n+1, n_x)
+        inst_grad = -2.0 * np.einsum("nkij,nkj->nki", S, e)  # (N, n+1, D), DC eq. 4
         J1 = np.einsum("k,nk->n", weights, (e * e).sum(axis=2))
         J2 = np.einsum("k,nk->n", weights, (inst_grad * inst_grad).sum(axis=2))
         dJ1 = np.einsum("k,nki->ni", weights, inst_grad)
     return np.stack([J1, J2], axis=1), dJ1
+
+
+def window_constraints(X: np.ndarray, u_lo: np.ndarray, u_hi: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                       u_min: float, u_max: float) -> np.ndarray:
+    """G = [g1, g2, g3 (D), g4 (D)] (N, 2 + 2 D) of DC eqs. 15-18, from each candidate's smallest and
+    largest control u_lo, u_hi (N,); g <= 0 is satisfied, a non-finite u is a violation."""
+    with np.errstate(invalid="ignore"):
+        return np.concatenate([(u_hi - u_max)[:, None], (u_min - u_lo)[:, None], X - upper, lower - X], axis=1)
 
 
 def _as_applied(P: np.ndarray, c: ControlContext) -> np.ndarray:
@@ -242,8 +255,6 @@ class DCWindowProblem:
             return self._evaluate_numba(X)
         J, _ = window_objectives(X, self.window, self.quadrature)
         u_lo, u_hi = control_range(X, self.ctx)
-        with np.errstate(invalid="ignore"):
-            G = np.concatenate([(u_hi - self.u_max)[:, None], (self.u_min - u_lo)[:, None],
-                                X - self.upper, self.lower - X], axis=1)
+        G = window_constraints(X, u_lo, u_hi, self.lower, self.upper, self.u_min, self.u_max)
         self.n_evaluations += X.shape[0]
         return Evaluation(J, G)

@@ -33,7 +33,7 @@ KERNELS = "motorde.kernels"
 ALLOWED = {("motorde", "motorde.runner.runner"), ("motorde", "motorde.api")}
 # The registry's built-in families: ``motorde.families`` names their modules (loaded on first use),
 # the way a plugin's entry point names its module; nothing below the families imports them.
-ALLOWED |= {(FAMILIES, f"{FAMILIES}.{name}.family") for name in ("dc_motor", "cvt", "benchmarks")}
+ALLOWED |= {(FAMILIES, f"{FAMILIES}.{name}.family") for name in ("dc_motor", "cvt", "benchmarks", "online")}
 
 # Known violations still to be removed, each with its reason. The test fails while an edge listed
 # here no longer exists, so the list cannot outlive the fault it excuses.

@@ -43,12 +43,19 @@ def resolve_algorithms(entries: list) -> list[dict]:
 
 def check(cfg: dict) -> None:
     dc_motor.check(cfg)
+    check_variants(cfg)
+
+
+def check_variants(cfg: dict, whole_run_compiled: bool = True) -> None:
+    """Each mde variant can run: NP large enough for its distinct indices, and (``whole_run_compiled``:
+    numba runs the DE itself) a compiled kernel for it when ``optimiser.engine`` is numba. Also the
+    generic on-line family's check, whose compiled engine evaluates windows only."""
     NP = cfg["optimiser"]["NP"]
     for a, entry in enumerate(cfg["algorithms"]):
         if entry["name"] != "mde":
             continue
         for j, v in enumerate(entry["variants"]):
-            if cfg["optimiser"]["engine"] == "numba" and not compiled(v["name"]):
+            if whole_run_compiled and cfg["optimiser"]["engine"] == "numba" and not compiled(v["name"]):
                 raise ConfigError("optimiser.engine", "numba", f"numpy for variant {v['name']} (a plugin's DE "
                                   f"variant has no compiled kernel; algorithms[{a}].variants[{j}])")
             need = min_population(v["name"])

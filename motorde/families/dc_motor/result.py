@@ -29,13 +29,15 @@ def mean_of_finite(values: np.ndarray) -> float:
 def summarise_run(cfg: dict, algorithm: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, u: np.ndarray,
                   p_applied: np.ndarray, p_raw: np.ndarray, p_true: np.ndarray, win: dict[str, np.ndarray],
                   front_X: np.ndarray, front_J: np.ndarray, n_eval: int, diverged: bool,
-                  t0: float, window_fronts: np.ndarray | None = None) -> ClosedLoopResult:
+                  t0: float, window_fronts: np.ndarray | None = None,
+                  error: np.ndarray | None = None) -> ClosedLoopResult:
     """The runs.csv row and the per-run arrays of one closed loop (shared by both engines).
 
     t: (n+1,); x, y: (n+1, 3) true and measured states; u: (n+1,); p_applied, p_raw, p_true:
     (n+1, 6); win: per-window diagnostics, each (n - dw/dt,); front_X (k, 6), front_J (k, 2);
     window_fronts (sum of win["n_front"], 2): every window's front J1, J2 back to back, kept as
-    float32 (plotting precision, half the bytes) in ``window_front_J``.
+    float32 (plotting precision, half the bytes) in ``window_front_J``. error (n+1,): the tracking
+    error r - x_out of another plant (the generic on-line family); None: the motor's w_r - x2.
     """
     ct = cfg["controller"]
     dt = cfg["plant"]["dt"]
@@ -43,7 +45,7 @@ def summarise_run(cfg: dict, algorithm: str, t: np.ndarray, x: np.ndarray, y: np
     nw = int(round(cfg["window"]["dw"] / dt))
     n_win = max(n - nw, 0)
     k0 = int(np.ceil(cfg["metrics"]["t_start"] / dt - 1e-9))
-    abs_err = np.abs(ct["w_ref"] - x[k0:, 1])
+    abs_err = np.abs(ct["w_ref"] - x[k0:, 1]) if error is None else np.abs(error[k0:])
     if diverged:
         mean_e = max_e = std_e = float("inf")
     else:
