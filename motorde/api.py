@@ -26,10 +26,11 @@ if TYPE_CHECKING:  # the heavy modules load on first use, so ``import motorde`` 
     from motorde.problems.online_window import Plant
     from motorde.runner.runner import BatchReport
 
+# the _KIT names are loaded by the module __getattr__ below (lazily), which ruff's F822 cannot see
 __all__ = ["RunResult", "run", "load_results", "summary", "compare", "report", "plot_run", "load_plugins",
            "register_family", "register_optimiser", "register_variant", "register_plant", "register_controller",
            "register_section", "Field", "Population", "evaluate_population", "update_archive", "child_survives",
-           "merge", "Plant", "Controller", "from_sympy"]
+           "merge", "Plant", "Controller", "from_sympy"]  # noqa: F822
 
 # what an optimiser plugin builds with (docs/plugins.md): the population type, its evaluation
 # (constraint violation included), the external memory's update and Algorithm 2's selection

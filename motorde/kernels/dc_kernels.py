@@ -2,9 +2,9 @@
 around NSGA-II or PSO for Exp 4).
 
 Every kernel mirrors a numpy reference function, and the whole run is composed of them the way
-the reference is (``tests/experiments/test_kernels_match_reference.py`` checks each one; the
-NSGA-II / PSO ones ``tests/optimisers/test_nsga2_kernels.py``, ``test_pso_kernels.py`` and
-``tests/experiments/test_exp4_whole_run.py``):
+the reference is (``tests/kernels/test_kernels_match_reference.py`` checks each one; the
+NSGA-II / PSO ones ``tests/kernels/test_nsga2_kernels.py``, ``test_pso_kernels.py`` and
+``tests/families/dc_motor/test_exp4_whole_run.py``):
 
 ============================  =============================================================================
 kernel                        numpy reference
@@ -16,7 +16,8 @@ kernel                        numpy reference
 ``evaluate_window``           ``DCWindowProblem.evaluate`` + ``core.problem.violation``
 ``window_problem``            ``WindowData`` + ``ControlContext`` of ``dc_motor.closed_loop``
 ``evaluate_rows``             ``core.problem.evaluate_population`` on a ``DCWindowProblem``
-``distinct_indices``          ``de_variants.distinct_indices`` (``distinct_indices_pcg``: branch-free;
+``distinct_indices_sequential`` ``de_variants.distinct_indices_sequential`` (the default sampler)
+``distinct_indices``          ``de_variants.distinct_indices_argsort`` (``distinct_indices_pcg``: branch-free;
                               ``distinct_indices_lanes``: rows drawn in lockstep, ``pcg_jump``)
 ``evaluate_window_into``      ``evaluate_window``, optionally in lockstep by ``evaluate_window_simd``
 ``binomial_mask``             ``de_variants.binomial_mask``
@@ -68,14 +69,14 @@ random stream is the same number for number; only floating-point summation order
 ``evaluate_window``). They take either the run's ``numpy.random.Generator`` itself (numba >= 0.56
 types Generator objects; today's engine, kept as the benchmark baseline) or a copy of its PCG64
 state, on which ``draw_double`` / ``draw_index`` / ``draw_distinct`` compute numpy's numbers
-inline (``pcg_state``, ``set_pcg_state``; tests/experiments/test_pcg_stream.py).
+inline (``pcg_state``, ``set_pcg_state``; tests/kernels/test_pcg_stream.py).
 
 Speed without changing a float (issue 15, docs/performance.md): ``distinct_indices_lanes`` draws
 the uniform block's rows as PCG64 streams in lockstep (each jumped ahead to its first draw) and
 selects the distinct indices branch-free on packed integer keys, and ``evaluate_window_simd``
 evaluates the window's objectives, constraints and violation for up to 32 candidates in lockstep
 (structure of arrays, vectorised), both with the reference's operations in the reference's order
-per candidate (tests/experiments/test_dc_simd.py, test_dc_simd_constraints.py,
+per candidate (tests/kernels/test_dc_simd.py, test_dc_simd_constraints.py,
 test_distinct_indices_lanes.py).
 
 All of this module's compiled code lives in this one file on purpose: numba's on-disk cache
@@ -96,13 +97,14 @@ from numba.extending import intrinsic, overload
 # --- option codes ---------------------------------------------------------------------------
 # A string option reaches the kernel as its position in its option list, which is defined once
 # outside this module (which imports nothing of motorde): ``experiments.dc_motor_fast.KERNEL_CODED``
-# names each list and the constant prefix below, and tests/experiments/test_dc_option_codes.py
+# names each list and the constant prefix below, and tests/families/dc_motor/test_dc_option_codes.py
 # checks that every constant equals the position of its value and that every value has one.
 # integer options, indices into ``iopt``
 I_NP, I_GMAX, I_NW, I_N, I_TIMING, I_ACC, I_CLIPU, I_CONSTRAINT_U, I_BOUNDS, I_VIOL = range(10)
 I_RANKING, I_TIE, I_SURVIVAL, I_MUT, I_CROSS, I_NIDX, I_NEED_ORDER, I_MEM, I_REEVAL = range(10, 19)
 I_NSEEDMAX, I_SEEDPREV, I_RULE, I_SET, I_FILTER, I_FINIT, I_UOVER, I_CAP, I_NDSCOUNT = range(19, 28)
-N_IOPT = 28
+I_SAMPLER, I_DIRORDER = 28, 29
+N_IOPT = 30
 # float options, indices into ``fopt``
 F_DT, F_UINIT, F_KP, F_KD, F_WREF, F_SIGN, F_UMIN, F_UMAX, F_F, F_K, F_CR = range(11)
 F_W1, F_W2, F_ETA, F_ALPHA, F_DIVERGE = range(11, 16)
@@ -125,6 +127,8 @@ FILT_EMA, FILT_TWO_TAP, FILT_NONE = range(3)                           # FILTER_
 FINIT_FIRST, FINIT_ZERO = range(2)                                      # FILTER_INITS
 SEEDPREV_FILTERED, SEEDPREV_RAW, SEEDPREV_NONE = range(3)               # dc_options.SEED_PREVIOUS
 NDSCOUNT_END, NDSCOUNT_START = range(2)                                 # dc_options.NDS_COUNTS
+SAMPLER_SEQUENTIAL, SAMPLER_ARGSORT = range(2)                          # de_variants.INDEX_SAMPLERS
+DIR_RANKING, DIR_PARETO_CROWDING, DIR_FEASIBILITY_RULES, DIR_DRAW = range(4)  # de_variants.DIR_ORDERS
 
 N_CON = 14  # [g1, g2, g3 (6), g4 (6)], DCWindowProblem's column layout
 D = 6       # n_var, p_bar = [pb1..pb6]
@@ -137,9 +141,9 @@ _JIT = dict(cache=True, error_model="numpy")
 # out, so a draw is a few integer instructions instead of a call into the bit generator. The
 # state is a (6,) uint64 array [state_hi, state_lo, inc_hi, inc_lo, has_uint32, uinteger], read
 # from and written back to the Generator around the kernel (``pcg_state`` / ``set_pcg_state``):
-# the stream is the Generator's, number for number (tests/experiments/test_pcg_stream.py).
+# the stream is the Generator's, number for number (tests/kernels/test_pcg_stream.py).
 # ``run_closed_loop`` runs on either: the Generator itself is today's engine, kept as the
-# baseline of benchmarks/bench_dc_motor.py.
+# baseline of bench/bench_dc_motor.py.
 
 @intrinsic
 def _mulhi64(typingctx, a, b):
@@ -594,13 +598,23 @@ def window_constraints_chunk(B, nc, xc, x2_prev, p_true_c, p_prev, use_pprev, al
             B[C_V * CHUNK + l] = v if ok else inf
 
 
+@njit(inline="always", **_JIT)
+def con_width(B):
+    """Columns of G a whole run keeps for the SIMD buffer B: none in lockstep (size SIMD_BUFFER),
+    where the constraints and the violation are computed in registers and only viol and feas are
+    used (the G of the population was copied about, never read: ~10 % of an evaluation); all
+    N_CON candidate by candidate (B empty), whose violation is computed from G."""
+    return N_CON if B.shape[0] == 0 else 0
+
+
 @njit(**_JIT)
 def evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
                          use_pprev, alpha, kp, kd, w_ref, sign, acc_mode, lower, upper, u_min, u_max,
                          viol_measure, scale, u_over_window, xw, x2pw, ptw, J, G, viol, feas):
     """:func:`evaluate_window_into` (same arguments and outputs) in the buffer B (SIMD_BUFFER,),
     CHUNK candidates at a time: J1/J2 by :func:`window_objectives_chunk`, then G and the
-    violation by :func:`window_constraints_chunk`."""
+    violation by :func:`window_constraints_chunk`. G (>= n_rows, N_CON or 0): with no columns it is
+    not written (:func:`con_width`)."""
     n = u_win.shape[0]
     for c0 in range(0, n_rows, CHUNK):
         nc = min(CHUNK, n_rows - c0)
@@ -615,11 +629,13 @@ def evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
             r = c0 + i
             J[r, 0] = B[R_J * CHUNK + i]
             J[r, 1] = B[(R_J + 1) * CHUNK + i]
-            for c in range(N_CON):
-                G[r, c] = B[(C_G + c) * CHUNK + i]
             v = B[C_V * CHUNK + i]
             viol[r] = v
             feas[r] = v == 0.0
+        if G.shape[1] > 0:  # whole runs pass G without columns (con_width): they use viol and feas only
+            for c in range(N_CON):
+                for i in range(nc):
+                    G[c0 + i, c] = B[(C_G + c) * CHUNK + i]
 
 
 @njit(**_JIT)
@@ -647,7 +663,7 @@ def evaluate_window_into(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_pr
     B: the SIMD buffer. Empty (size 0): candidate by candidate, the loop below (today's engine,
     the baseline). Of size SIMD_BUFFER: CHUNK candidates in lockstep, objectives, constraints and
     violation (:func:`evaluate_window_simd`), the same operations in the same order per
-    candidate, so the same floats (tests/experiments/test_dc_simd.py).
+    candidate, so the same floats (tests/kernels/test_dc_simd.py).
     """
     if B.shape[0] > 0:
         evaluate_window_simd(B, P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_true_c, p_prev,
@@ -810,8 +826,59 @@ def evaluate_window(P, n_rows, x_start, u_win, x_meas, wq, dt, xc, x2_prev, p_tr
 # --- DE operators ------------------------------------------------------------------------
 
 @njit(**_JIT)
+def distinct_indices_sequential(rng, n_pop, k, R):
+    """Fill R (n_pop, >= k) with indices distinct per row and != the row (r1, r2, r3[, r4]), as
+    ``de_variants.distinct_indices_sequential`` does: column c is one ``integers(n_pop - 1 - c)``
+    draw per row, all rows' r1 first, then all rows' r2, ...; each draw is then stepped over the
+    row's taken indices (the row itself and its earlier columns) in ascending order.
+
+    The draws do not depend on the rows' indices, so they are all drawn first (the reference's
+    order) and each row is mapped afterwards, branch-free: a draw is stepped by adding its
+    comparisons with the row's taken indices kept sorted by min/max (k <= 4), where a branch per
+    comparison would be mispredicted half the time (it is a random outcome).
+    """
+    for c in range(k):
+        m = n_pop - 1 - c
+        for i in range(n_pop):
+            R[i, c] = draw_index(rng, m)
+    for i in range(n_pop):
+        a = np.int64(i)
+        u0 = R[i, 0]
+        u0 += np.int64(u0 >= a)
+        R[i, 0] = u0
+        if k > 1:  # taken: lo <= hi
+            lo = min(a, u0)
+            hi = max(a, u0)
+            u1 = R[i, 1]
+            u1 += np.int64(u1 >= lo)
+            u1 += np.int64(u1 >= hi)
+            R[i, 1] = u1
+            if k > 2:  # taken: s0 <= s1 <= s2
+                s0 = min(lo, u1)
+                s1 = max(lo, min(hi, u1))
+                s2 = max(hi, u1)
+                u2 = R[i, 2]
+                u2 += np.int64(u2 >= s0)
+                u2 += np.int64(u2 >= s1)
+                u2 += np.int64(u2 >= s2)
+                R[i, 2] = u2
+                if k > 3:  # taken: t0 <= t1 <= t2 <= t3
+                    t0 = min(s0, u2)
+                    t1 = max(s0, min(s1, u2))
+                    t2 = max(s1, min(s2, u2))
+                    t3 = max(s2, u2)
+                    u3 = R[i, 3]
+                    u3 += np.int64(u3 >= t0)
+                    u3 += np.int64(u3 >= t1)
+                    u3 += np.int64(u3 >= t2)
+                    u3 += np.int64(u3 >= t3)
+                    R[i, 3] = u3
+
+
+@njit(**_JIT)
 def distinct_indices(rng, n_pop, k, R):
-    """Fill R (n_pop, >= k) with indices distinct per row and != the row (r1, r2, r3[, r4]).
+    """``de_variants.distinct_indices_argsort``: fill R (n_pop, >= k) with indices distinct per
+    row and != the row (r1, r2, r3[, r4]).
 
     Consumes the (n_pop, n_pop) uniform keys of the reference, row by row, and keeps the k
     smallest of each row with the diagonal excluded, ties to the lower index: the first k of
@@ -972,21 +1039,30 @@ def distinct_indices_lanes(st, n_pop, k, R):
             R[i, 3] = A3[i] & np.uint64(2047)
 
 
-def draw_distinct(g, n_pop, k, R):
-    """``distinct_indices`` for either stream: rows in lockstep on the inline PCG64 state (n_pop
-    <= 2048), the reference loop otherwise. The same indices from the same stream consumption."""
+def draw_distinct(g, n_pop, k, R, sampler):
+    """The distinct indices of ``de_variants.distinct_indices`` by ``sampler`` (SAMPLER_*), for
+    either stream. argsort: rows in lockstep on the inline PCG64 state (n_pop <= 2048), the
+    reference loop otherwise; the same indices from the same stream consumption."""
 
 
 @overload(draw_distinct)
-def _draw_distinct(g, n_pop, k, R):
+def _draw_distinct(g, n_pop, k, R, sampler):
     if isinstance(g, types.Array):
-        def impl(g, n_pop, k, R):
-            if n_pop <= 2048:
+        def impl(g, n_pop, k, R, sampler):
+            if sampler == SAMPLER_SEQUENTIAL:
+                distinct_indices_sequential(g, n_pop, k, R)
+            elif n_pop <= 2048:
                 distinct_indices_lanes(g, n_pop, k, R)
             else:
                 distinct_indices(g, n_pop, k, R)
         return impl
-    return lambda g, n_pop, k, R: distinct_indices(g, n_pop, k, R)
+
+    def impl_generator(g, n_pop, k, R, sampler):
+        if sampler == SAMPLER_SEQUENTIAL:
+            distinct_indices_sequential(g, n_pop, k, R)
+        else:
+            distinct_indices(g, n_pop, k, R)
+    return impl_generator
 
 
 @njit(**_JIT)
@@ -1033,11 +1109,32 @@ def rank_before(p, q, feas, sec):
 
 
 @njit(**_JIT)
-def mutate(kind, X, R, best, feas, sec, F, K, V):
+def dir_before(dmode, q, p, feas, sec, viol, J, prank, pcrowd):
+    """Member q strictly precedes p in rand/2/dir's order (``mde.dir_precedence``, dmode one of
+    DIR_*): the constrained order of the ranking (feasible, sec, index); the constrained rank
+    prank, then the larger crowding pcrowd; Algorithm 2's pairwise rules (feasible, smaller
+    violation, Pareto dominance); never (the order of the draw)."""
+    if dmode == DIR_RANKING:
+        return rank_before(q, p, feas, sec)
+    if dmode == DIR_PARETO_CROWDING:
+        return prank[q] < prank[p] or (prank[q] == prank[p] and pcrowd[q] > pcrowd[p])
+    if dmode == DIR_FEASIBILITY_RULES:
+        if feas[q] != feas[p]:
+            return feas[q]
+        if not feas[q]:
+            return viol[q] < viol[p]
+        return dominates2(J[q, 0], J[q, 1], J[p, 0], J[p, 1])
+    return False
+
+
+@njit(**_JIT)
+def mutate(kind, X, R, best, feas, sec, F, K, V, dmode, viol, J, prank, pcrowd):
     """Mutant vectors V (NP, 6) of DC eq. 26 from X (NP, 6) and indices R (NP, >= n_indices).
 
-    best: index of x_best. feas/sec: feasibility and secondary ranking key, which define the
-    order f(w1) < f(w2) of rand/2/dir. Expressions are those of the reference, term by term.
+    best: index of x_best. feas/sec: feasibility and secondary ranking key; with dmode, viol,
+    J and the constrained ranks and crowding prank/pcrowd (DIR_PARETO_CROWDING only) they define
+    the order f(w1) < f(w2) of rand/2/dir (:func:`dir_before`). Expressions are those of the
+    reference, term by term.
     """
     n_pop, dim = X.shape
     hF = 0.5 * F
@@ -1056,11 +1153,11 @@ def mutate(kind, X, R, best, feas, sec, F, K, V):
                 V[i, j] = X[i, j] + K * (X[best, j] - X[i, j]) + F * (X[R[i, 0], j] - X[R[i, 1], j])
         else:  # MUT_RAND_2_DIR
             a, b, c, d = R[i, 0], R[i, 1], R[i, 2], R[i, 3]
-            if rank_before(b, a, feas, sec):
+            if dir_before(dmode, b, a, feas, sec, viol, J, prank, pcrowd):
                 w1, w2 = b, a
             else:
                 w1, w2 = a, b
-            if rank_before(d, c, feas, sec):
+            if dir_before(dmode, d, c, feas, sec, viol, J, prank, pcrowd):
                 w3, w4 = d, c
             else:
                 w3, w4 = c, d
@@ -1319,12 +1416,12 @@ def archive_insert(aX, aJ, na, X, J, feas, sel, n):
         for q in range(na):
             if not dominates2(c0, c1, aJ[q, 0], aJ[q, 1]):
                 if w != q:
-                    aX[w] = aX[q]
+                    copy_row(aX, w, aX, q)  # element by element: a row assignment builds views
                     aJ[w, 0] = aJ[q, 0]
                     aJ[w, 1] = aJ[q, 1]
                 w += 1
         na = w
-        aX[na] = X[r]
+        copy_row(aX, na, X, r)
         aJ[na, 0] = c0
         aJ[na, 1] = c1
         na += 1
@@ -1355,7 +1452,14 @@ def front_mask(J, feas, n, mask):
 
 ALGO_NSGA2, ALGO_PSO = range(2)                                         # dc_motor_fast.MOO_ALGORITHMS
 M_ALGO, M_GMAX, M_ETA_C, M_P_C, M_P_VAR, M_ETA_M, M_P_M, M_CHI, M_PHI1, M_PHI2, M_VMAX, M_CAP = range(12)
-N_MOPT = 12  # M_VMAX <= 0: no velocity limit (v_max null); M_CAP: the leader archive's cap
+# the readings of Exp 4 (nsga2 / pso params constraint_handling, form, w_start, w_end, topology,
+# leader) and "best" for leader best (optimiser.ranking, decision.weights, decision.eta)
+M_CH, M_FORM, M_W0, M_W1, M_TOPO, M_LEADER, M_RANKING, M_LPW1, M_LPW2, M_LPETA = range(12, 22)
+N_MOPT = 22  # M_VMAX <= 0: no velocity limit (v_max null); M_CAP: the leader archive's cap
+CH_CONSTRAINED_DOMINATION, CH_FEASIBILITY_RULES = range(2)              # selection.CONSTRAINT_HANDLING
+FORM_CONSTRICTION, FORM_INERTIA = range(2)                              # pso.FORMS
+TOPO_GLOBAL, TOPO_RING = range(2)                                       # pso.TOPOLOGIES
+LEADER_ARCHIVE, LEADER_BEST = range(2)                                  # pso.LEADERS
 
 
 @njit(**_JIT)
@@ -1629,21 +1733,48 @@ def survivor_order(st, rank, crowd, n, key, order):
 
 
 @njit(**_JIT)
-def tournament_into(st, rank, crowd, n, n_winners, perm, coin, winners):
-    """winners[:n_winners]: ``nsga2.tournament`` on the members 0..n-1. Competitors are consecutive
-    pairs of ceil(2 n_winners / n) concatenated permutations (each drawn whole), then one coin per
-    tournament; lower rank wins, then larger crowding, then the coin. perm (>= that many n,) int64,
-    coin (>= n_winners,) bool: scratch."""
+def tournament_draws(st, n, n_winners, perm, coin):
+    """The draws of a round of binary tournaments (``nsga2.tournament``): ceil(2 n_winners / n)
+    permutations of 0..n-1, each drawn whole, then one coin per tournament."""
     n_perm = (2 * n_winners + n - 1) // n
     for p in range(n_perm):
         pcg_permutation(st, n, perm[p * n:(p + 1) * n])
     for i in range(n_winners):
         coin[i] = draw_double(st) < 0.5
+
+
+@njit(**_JIT)
+def tournament_into(st, rank, crowd, n, n_winners, perm, coin, winners):
+    """winners[:n_winners]: ``nsga2.tournament`` on the members 0..n-1. Competitors are consecutive
+    pairs of ceil(2 n_winners / n) concatenated permutations (each drawn whole), then one coin per
+    tournament; lower rank wins, then larger crowding, then the coin. perm (>= that many n,) int64,
+    coin (>= n_winners,) bool: scratch."""
+    tournament_draws(st, n, n_winners, perm, coin)
     for i in range(n_winners):
         a = perm[2 * i]
         b = perm[2 * i + 1]
         a_wins = rank[a] < rank[b] or (rank[a] == rank[b] and (crowd[a] > crowd[b] or (
             crowd[a] == crowd[b] and coin[i])))
+        winners[i] = a if a_wins else b
+
+
+@njit(**_JIT)
+def rules_tournament_into(st, J, viol, feas, n, n_winners, perm, coin, winners):
+    """winners[:n_winners]: ``nsga2.rules_tournament`` on the members 0..n-1: the competitors and
+    coins of :func:`tournament_into`, the winner by ``selection.feasibility_rules_wins``
+    (feasible first, smaller violation, Pareto dominance, else the coin)."""
+    tournament_draws(st, n, n_winners, perm, coin)
+    for i in range(n_winners):
+        a = perm[2 * i]
+        b = perm[2 * i + 1]
+        if feas[a] and feas[b]:
+            a_dom = dominates2(J[a, 0], J[a, 1], J[b, 0], J[b, 1])
+            b_dom = dominates2(J[b, 0], J[b, 1], J[a, 0], J[a, 1])
+            a_wins = a_dom or ((not b_dom) and coin[i])
+        elif feas[a] or feas[b]:
+            a_wins = feas[a]
+        else:
+            a_wins = viol[a] < viol[b] or (viol[a] == viol[b] and coin[i])
         winners[i] = a if a_wins else b
 
 
@@ -1762,7 +1893,10 @@ def nsga2_generation(st, W, pop, rank, crowd, ws, mopt):
     lower = W[W_LOWER]
     upper = W[W_UPPER]
     n_pairs = (NP + 1) // 2
-    tournament_into(st, rank, crowd, NP, 2 * n_pairs, perm, coin, parents)
+    if mopt[M_CH] == CH_FEASIBILITY_RULES:
+        rules_tournament_into(st, J, viol, feas, NP, 2 * n_pairs, perm, coin, parents)
+    else:
+        tournament_into(st, rank, crowd, NP, 2 * n_pairs, perm, coin, parents)
     sbx_into(st, X, parents, n_pairs, lower, upper, mopt[M_ETA_C], mopt[M_P_C], mopt[M_P_VAR], cX, vw)
     polynomial_mutation_into(st, cX, NP, lower, upper, mopt[M_ETA_M], mopt[M_P_M], vw)
     evaluate_rows(W, cX, NP, cJ, cG, cv, cf)
@@ -1839,16 +1973,80 @@ def choose_leaders_into(st, lX, lJ, nl, pX, pv, NP, L, lcrowd, zeros, ab, coin, 
 
 
 @njit(**_JIT)
-def pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt):
-    """One generation of ``pso.pso_optimise`` on the window W: leaders, the constricted velocity
-    and position update (velocity limit, absorbing walls), the swarm's evaluation into swarm =
-    (X, V, J, G, violation, feasible), the personal-best update of pop (``better_by_feasibility``
-    and ``merge``), the leader archive (X, J) update and truncation. Returns (leaders, nl)."""
+def constrained_dominates2(J, viol, feas, a, b):
+    """Member a constrained-dominates b (``pso.constrained_dominates``, Deb et al. 2002 Sec. V)."""
+    if feas[a] and feas[b]:
+        return dominates2(J[a, 0], J[a, 1], J[b, 0], J[b, 1])
+    if feas[a] or feas[b]:
+        return feas[a]
+    return viol[a] < viol[b]
+
+
+@njit(**_JIT)
+def ring_leaders_into(st, pJ, pv, pf, NP, u, lidx):
+    """lidx (NP,) <- ``pso.local_leaders``: one uniform per particle, then the pick-th of the
+    personal bests of i-1, i, i+1 that no other of the three constrained-dominates."""
+    for i in range(NP):
+        u[i] = draw_double(st)
+    for i in range(NP):
+        nb0 = (i - 1) % NP
+        nb2 = (i + 1) % NP
+        m = 0
+        keep0 = keep1 = keep2 = True
+        for c in range(3):
+            q = nb0 if c == 0 else (i if c == 1 else nb2)
+            kept = True
+            for o in range(3):
+                r = nb0 if o == 0 else (i if o == 1 else nb2)
+                if o != c and constrained_dominates2(pJ, pv, pf, r, q):
+                    kept = False
+            if c == 0:
+                keep0 = kept
+            elif c == 1:
+                keep1 = kept
+            else:
+                keep2 = kept
+            if kept:
+                m += 1
+        pick = np.int64(u[i] * m)
+        t = 0
+        for c in range(3):
+            kept = keep0 if c == 0 else (keep1 if c == 1 else keep2)
+            if kept:
+                if t == pick:
+                    lidx[i] = nb0 if c == 0 else (i if c == 1 else nb2)
+                t += 1
+
+
+@njit(**_JIT)
+def best_leaders_into(pJ, pv, pf, NP, ring, ranking, w1, w2, eta, sec, lidx):
+    """lidx (NP,) <- ``pso.best_leaders``: the personal best first in the constrained order of the
+    ranking (:func:`rank_secondary`, :func:`rank_before`), of the swarm or of the ring i-1, i, i+1."""
+    best = rank_secondary(pJ, pv, pf, NP, ranking, w1, w2, eta, sec)
+    for i in range(NP):
+        if ring:
+            w = (i - 1) % NP
+            for q in (i, (i + 1) % NP):
+                if rank_before(q, w, pf, sec):
+                    w = q
+            lidx[i] = w
+        else:
+            lidx[i] = best
+
+
+@njit(**_JIT)
+def pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt, g):
+    """Generation g (0-based) of ``pso.pso_optimise`` on the window W: leaders (the topology and
+    leader readings), the velocity update (constriction or inertia weight) and position update
+    (velocity limit, absorbing walls), the swarm's evaluation into swarm = (X, V, J, G,
+    violation, feasible), the personal-best update of pop (``better_by_feasibility`` and
+    ``merge``), the leader archive (X, J) update and truncation. Returns (leaders, nl)."""
     pX, pJ, pG, pv, pf = pop
     X, V, sJ, sG, sv, sf = swarm
     lX, lJ = leaders
     NP = X.shape[0]
     L, r1, r2, lcrowd, zeros, ab, coin = ws[6]
+    sec, u, lidx = ws[7]
     cw = ws[3]
     lower = W[W_LOWER]
     upper = W[W_UPPER]
@@ -1856,7 +2054,21 @@ def pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt):
     phi1 = mopt[M_PHI1]
     phi2 = mopt[M_PHI2]
     v_max = mopt[M_VMAX]
-    choose_leaders_into(st, lX, lJ, nl, pX, pv, NP, L, lcrowd, zeros, ab, coin, cw)
+    inertia = mopt[M_FORM] == FORM_INERTIA
+    w = 0.0
+    if inertia:
+        g_max = int(mopt[M_GMAX])
+        w = mopt[M_W0] if g_max == 1 else mopt[M_W0] + (mopt[M_W1] - mopt[M_W0]) * g / (g_max - 1)
+    if mopt[M_LEADER] == LEADER_BEST or mopt[M_TOPO] == TOPO_RING:
+        if mopt[M_LEADER] == LEADER_BEST:
+            best_leaders_into(pJ, pv, pf, NP, mopt[M_TOPO] == TOPO_RING, int(mopt[M_RANKING]), mopt[M_LPW1],
+                              mopt[M_LPW2], mopt[M_LPETA], sec, lidx)
+        else:
+            ring_leaders_into(st, pJ, pv, pf, NP, u, lidx)
+        for i in range(NP):
+            copy_row(L, i, pX, lidx[i])
+    else:
+        choose_leaders_into(st, lX, lJ, nl, pX, pv, NP, L, lcrowd, zeros, ab, coin, cw)
     for i in range(NP):
         for j in range(D):
             r1[i, j] = draw_double(st)
@@ -1865,7 +2077,10 @@ def pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt):
             r2[i, j] = draw_double(st)
     for i in range(NP):
         for j in range(D):
-            v = chi * (V[i, j] + phi1 * r1[i, j] * (pX[i, j] - X[i, j]) + phi2 * r2[i, j] * (L[i, j] - X[i, j]))
+            if inertia:
+                v = w * V[i, j] + phi1 * r1[i, j] * (pX[i, j] - X[i, j]) + phi2 * r2[i, j] * (L[i, j] - X[i, j])
+            else:
+                v = chi * (V[i, j] + phi1 * r1[i, j] * (pX[i, j] - X[i, j]) + phi2 * r2[i, j] * (L[i, j] - X[i, j]))
             if v_max > 0:
                 vlim = v_max * (upper[j] - lower[j])
                 v = np_clip(v, -vlim, vlim)
@@ -1881,7 +2096,10 @@ def pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt):
         if sf[i] and pf[i]:
             n_dom = dominates2(sJ[i, 0], sJ[i, 1], pJ[i, 0], pJ[i, 1])
             o_dom = dominates2(pJ[i, 0], pJ[i, 1], sJ[i, 0], sJ[i, 1])
-            take = n_dom or ((not n_dom) and (not o_dom) and coin[i])
+            if mopt[M_CH] == CH_CONSTRAINED_DOMINATION:
+                take = n_dom
+            else:
+                take = n_dom or ((not n_dom) and (not o_dom) and coin[i])
         elif sf[i] or pf[i]:
             take = sf[i]
         else:
@@ -1898,16 +2116,17 @@ def pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt):
 
 
 @njit(**_JIT)
-def moo_workspace(NP, mopt):
+def moo_workspace(NP, mopt, ncon=N_CON):
     """The scratch of :func:`moo_generations` for a population of NP, allocated once per run:
-    (merged parents U children, children, ranking, crowding, variation, tournament, PSO). The
+    (merged parents U children, children, ranking, crowding, variation, tournament, PSO, PSO's
+    ring and best leaders). The
     crowding scratch also serves the PSO leader archive, at most NP + mopt[M_CAP] members."""
     N2 = 2 * NP
     NC = max(N2, NP + int(mopt[M_CAP]))
-    merged = (np.empty((N2, D)), np.empty((N2, 2)), np.empty((N2, N_CON)), np.empty(N2), np.empty(N2, np.bool_),
+    merged = (np.empty((N2, D)), np.empty((N2, 2)), np.empty((N2, ncon)), np.empty(N2), np.empty(N2, np.bool_),
               np.zeros(N2, np.int64), np.zeros(N2), np.empty(N2), np.zeros(N2, np.int64))
     n_pairs = (NP + 1) // 2
-    child = (np.empty((2 * n_pairs, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP),
+    child = (np.empty((2 * n_pairs, D)), np.empty((NP, 2)), np.empty((NP, ncon)), np.empty(NP),
              np.empty(NP, np.bool_))
     rk = (np.zeros(N2, np.int64), np.zeros(N2, np.int64), np.zeros(N2, np.int64), np.zeros(N2, np.int64))
     cw = (np.empty((NC, 2)), np.zeros(NC, np.int64), np.zeros(NC, np.int64), np.zeros(NC + 1, np.int64))
@@ -1917,7 +2136,8 @@ def moo_workspace(NP, mopt):
     tw = (np.zeros(n_perm * NP, np.int64), np.zeros(2 * n_pairs, np.bool_), np.zeros(2 * n_pairs, np.int64))
     pw = (np.empty((NP, D)), np.empty((NP, D)), np.empty((NP, D)), np.empty(NC), np.zeros(NC, np.int64),
           np.zeros(N2, np.int64), np.zeros(NP, np.bool_))
-    return merged, child, rk, cw, vw, tw, pw
+    lw = (np.zeros(NP), np.zeros(NP), np.zeros(NP, np.int64))  # PSO's ring / best leaders: sec, u, leader index
+    return merged, child, rk, cw, vw, tw, pw, lw
 
 
 @njit(**_JIT)
@@ -1952,8 +2172,8 @@ def moo_generations(st, W, pop, ws, aX, aJ, na, memory_on, mopt):
     nl = truncate_leaders(lX, lJ, nl, cap, ws[6][3], ws[6][4], ws[3])
     leaders = (lX, lJ)
     swarm = (Xs, V, cJ, cG, cv, cf)
-    for _g in range(g_max):
-        leaders, nl = pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt)
+    for g in range(g_max):
+        leaders, nl = pso_generation(st, W, pop, swarm, leaders, nl, ws, mopt, g)
         if memory_on:
             aX, aJ, na = archive_update(aX, aJ, na, Xs, cJ, cf, NP)
     return aX, aJ, na, g_max * NP
@@ -2024,7 +2244,7 @@ def reevaluate_memory(W, aX, aJ, na):
     its feasible non-dominated members in order (reading note 6; the first step of
     ``online.solve_window``: ``evaluate_population`` then ``_front_of``). Returns the new na."""
     mJ = np.empty((na, 2))
-    mG = np.empty((na, N_CON))
+    mG = np.empty((na, con_width(W[26])))
     mv = np.empty(na)
     mf = np.empty(na, np.bool_)
     evaluate_rows(W, aX, na, mJ, mG, mv, mf)
@@ -2033,8 +2253,8 @@ def reevaluate_memory(W, aX, aJ, na):
     w = 0
     for q in range(na):
         if mmask[q]:
-            aX[w] = aX[q]
-            aJ[w] = mJ[q]
+            copy_row(aX, w, aX, q)
+            copy_row(aJ, w, mJ, q)
             w += 1
     return w
 
@@ -2105,36 +2325,46 @@ def induced_population(rng, X, aX, aJ, na, from_memory, previous, n_seed_max, lo
 
 
 @njit(**_JIT)
-def trial_vectors(rng, mut, cross, n_idx, X, best, feas, sec, F, K, CR, R, V, M, U):
+def trial_vectors(rng, mut, cross, n_idx, sampler, X, best, feas, sec, F, K, CR, R, V, M, U, dmode, viol, J, prank,
+                  pcrowd):
     """U (NP, 6) <- mutation (DC eq. 26) plus crossover of the whole population X (NP, 6)
-    (``de_variants.trial_vectors``). R (NP, 4), V (NP, 6), M (NP, 6) bool: scratch."""
+    (``de_variants.trial_vectors``); sampler: SAMPLER_*. R (NP, 4), V (NP, 6), M (NP, 6) bool: scratch;
+    dmode, viol, J, prank, pcrowd: rand/2/dir's order (:func:`mutate`)."""
     n_pop, dim = X.shape
-    draw_distinct(rng, n_pop, n_idx, R)
-    mutate(mut, X, R, best, feas, sec, F, K, V)
+    draw_distinct(rng, n_pop, n_idx, R, sampler)
+    if cross == CROSS_NONE:  # the mutants are the trial vectors
+        mutate(mut, X, R, best, feas, sec, F, K, U, dmode, viol, J, prank, pcrowd)
+        return
+    mutate(mut, X, R, best, feas, sec, F, K, V, dmode, viol, J, prank, pcrowd)
     if cross == CROSS_BIN:
         binomial_mask(rng, n_pop, dim, CR, M)
         crossover(M, V, X, U)
-    elif cross == CROSS_EXP:
+    else:
         exponential_mask(rng, n_pop, dim, CR, M)
         crossover(M, V, X, U)
-    else:
-        U[:] = V
 
 
 @njit(**_JIT)
-def mde_generation(rng, W, pop, child, scratch, de):
+def mde_generation(rng, W, pop, child, scratch, de, pareto):
     """One generation of ``mde.mde_optimise`` on the window W, pop updated in place: ranking,
-    trial vectors, bound handling, evaluation, Algorithm 2's survival and the merge."""
+    trial vectors, bound handling, evaluation, Algorithm 2's survival and the merge. pareto:
+    the constrained ranks, crowding and their scratch, filled for rand/2/dir under
+    ``optimiser.dir_order: pareto_crowding`` (``nsga2.rank_and_crowding`` of the population)."""
     X, J, G, viol, feas = pop
     cX, cJ, cG, cv, cf = child
     R, V, M, take, sec = scratch
     (G_max, need_order, ranking, n_idx, mut, cross, F, K, CR, bounds_mode, tie_rule, survival,
-     w1, w2, eta) = de
+     w1, w2, eta, sampler, dmode) = de
+    prank, pcrowd, rk, cw = pareto
     NP = X.shape[0]
     best = 0
     if need_order:
         best = rank_secondary(J, viol, feas, NP, ranking, w1, w2, eta, sec)
-    trial_vectors(rng, mut, cross, n_idx, X, best, feas, sec, F, K, CR, R, V, M, cX)
+    if mut == MUT_RAND_2_DIR and dmode == DIR_PARETO_CROWDING:
+        constrained_rank_into(J, viol, feas, NP, prank, rk)
+        crowding_into(J, prank, NP, pcrowd, cw)
+    trial_vectors(rng, mut, cross, n_idx, sampler, X, best, feas, sec, F, K, CR, R, V, M, cX, dmode, viol, J, prank,
+                  pcrowd)
     repair(cX, W[W_LOWER], W[W_UPPER], bounds_mode, rng)
     evaluate_rows(W, cX, NP, cJ, cG, cv, cf)
     child_survives(rng, J, viol, feas, cJ, cv, cf, tie_rule, survival, take)
@@ -2188,21 +2418,27 @@ def decide(pop, aX, aJ, na, memory_on, set_archive, rule, w1, w2, eta, fmask):
     return chosen, cj0, cj1, c_feas, front_X, front_J, n_feas
 
 
-def optimiser_workspace(NP, opt):
-    """The optimiser's scratch for a population of NP: MDE's (children, scratch) when opt is the
-    DE settings tuple, :func:`moo_workspace` when it is the NSGA-II / PSO settings array."""
+def optimiser_workspace(NP, opt, ncon):
+    """The optimiser's scratch for a population of NP (ncon: the columns of G, :func:`con_width`):
+    MDE's (children, scratch) when opt is the DE settings tuple, :func:`moo_workspace` when it is
+    the NSGA-II / PSO settings array."""
 
 
 @overload(optimiser_workspace)
-def _optimiser_workspace(NP, opt):
+def _optimiser_workspace(NP, opt, ncon):
     if isinstance(opt, types.Array):
-        return lambda NP, opt: moo_workspace(NP, opt)
+        return lambda NP, opt, ncon: moo_workspace(NP, opt, ncon)
 
-    def impl(NP, opt):
-        child = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP), np.empty(NP, np.bool_))
+    def impl(NP, opt, ncon):
+        child = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, ncon)), np.empty(NP), np.empty(NP, np.bool_))
         scratch = (np.zeros((NP, 4), np.int64), np.empty((NP, D)), np.empty((NP, D), np.bool_),
                    np.empty(NP, np.bool_), np.zeros(NP))
-        return child, scratch
+        # rand/2/dir's Pareto order (optimiser.dir_order: pareto_crowding): ranks, crowding, their scratch
+        rk = (np.zeros(NP + 1, np.int64), np.zeros(NP + 1, np.int64), np.zeros(NP + 1, np.int64),
+              np.zeros(NP + 1, np.int64))
+        cw = (np.empty((NP, 2)), np.zeros(NP + 1, np.int64), np.zeros(NP + 1, np.int64), np.zeros(NP + 2, np.int64))
+        pareto = (np.zeros(NP, np.int64), np.zeros(NP), rk, cw)
+        return child, scratch, pareto
     return impl
 
 
@@ -2235,7 +2471,7 @@ def _optimise_window(rng, W, pop, ws, aX, aJ, na, memory_on, changed_only, opt):
         NP = X.shape[0]
         take = ws[1][3]   # the rows the generation's merge replaced
         for _g in range(opt[0]):
-            mde_generation(rng, W, pop, ws[0], ws[1], opt)
+            mde_generation(rng, W, pop, ws[0], ws[1], opt, ws[2])
             if memory_on:
                 if changed_only:
                     aX, aJ, na = archive_insert(aX, aJ, na, X, J, feas, take, NP)
@@ -2304,7 +2540,7 @@ def run_closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq,
     """
     de = (iopt[I_GMAX], iopt[I_NEED_ORDER] != 0, iopt[I_RANKING], iopt[I_NIDX], iopt[I_MUT], iopt[I_CROSS],
           fopt[F_F], fopt[F_K], fopt[F_CR], iopt[I_BOUNDS], iopt[I_TIE], iopt[I_SURVIVAL], fopt[F_W1], fopt[F_W2],
-          fopt[F_ETA])
+          fopt[F_ETA], iopt[I_SAMPLER], iopt[I_DIRORDER])
     return closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, scale, simd, de)
 
 
@@ -2370,8 +2606,10 @@ def closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, sca
     u[0] = u_init
 
     # population and the optimiser's scratch buffers, allocated once per run
-    pop = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, N_CON)), np.empty(NP), np.empty(NP, np.bool_))
-    ws = optimiser_workspace(NP, opt)
+    B = np.empty(SIMD_BUFFER if simd else 0)
+    ncon = con_width(B)
+    pop = (np.empty((NP, D)), np.empty((NP, 2)), np.empty((NP, ncon)), np.empty(NP), np.empty(NP, np.bool_))
+    ws = optimiser_workspace(NP, opt, ncon)
     span = upper - lower
     aX = np.empty((4 * NP, D))
     aJ = np.empty((4 * NP, 2))
@@ -2387,7 +2625,6 @@ def closed_loop(rng, iopt, fopt, x0, z, noise_std, p_true, lower, upper, wq, sca
     n_eval = 0
     diverged = False
     p_prev = np.zeros(6)
-    B = np.empty(SIMD_BUFFER if simd else 0)
 
     for k in range(n):
         u_plant = u[k]

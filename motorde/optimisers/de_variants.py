@@ -25,15 +25,69 @@ CROSSOVERS = choices("Crossovers", "bin exp none")
 BOUNDS_HANDLING = choices("BoundsHandling", "constraint clip reflect resample")
 # Attraction vector of current-to-rand/1/bin (reading note 10): x_r3, or x_best as typeset in DC eq. 26
 CTR_BIN_BASES = choices("CtrBinBases", "r3 best")
+# What "f(w1) < f(w2)" of rand/2/dir means on a constrained two-objective problem (reading note 18;
+# docs/reproduction.md lists every reading): ranking, the constrained order of optimiser.ranking
+# (feasible first by L_p or J1, infeasible by violation, ties by population index); pareto_crowding,
+# the constrained non-dominated rank, then the larger crowding distance; feasibility_rules, the
+# pairwise rules of Algorithm 2 (feasible first, smaller violation, then Pareto dominance); draw, no
+# order at all (w1..w4 as drawn). In the last three a tie keeps the order of the draw.
+DIR_ORDERS = choices("DirOrders", "ranking pareto_crowding feasibility_rules draw")
 
 
-def distinct_indices(n_pop: int, k: int, rng: np.random.Generator) -> np.ndarray:
-    """(NP, k) indices, distinct within each row and different from the row index."""
+def _check_k(n_pop: int, k: int) -> None:
     if k > n_pop - 1:
         raise ValueError(f"need NP >= {k + 1} for {k} distinct indices, got NP = {n_pop}")
+
+
+def distinct_indices_argsort(n_pop: int, k: int, rng: np.random.Generator) -> np.ndarray:
+    """(NP, k) indices, distinct within each row and different from the row index: the first k
+    of a stable argsort of an (NP, NP) block of uniforms whose diagonal is excluded.
+
+    NP^2 draws per generation (``optimiser.index_sampler: argsort``, the sampler of the results
+    committed before issue 26)."""
+    _check_k(n_pop, k)
     keys = rng.random((n_pop, n_pop))
     np.fill_diagonal(keys, np.inf)
     return np.argsort(keys, axis=1, kind="stable")[:, :k]
+
+
+def distinct_indices_sequential(n_pop: int, k: int, rng: np.random.Generator) -> np.ndarray:
+    """(NP, k) indices, distinct within each row and different from the row index, k NP draws.
+
+    Column c holds, for every row i, a uniform choice among the NP - 1 - c indices that row has
+    not taken yet ({i, r_1 .. r_c} excluded): one ``integers(NP - 1 - c)`` draw u per row, then
+    u is stepped over the taken indices in ascending order (u += 1 for each taken t <= u), which
+    maps 0 .. NP-2-c onto the untaken indices in order. So (r_1, .., r_k) is a uniformly random
+    ordered k-tuple of distinct indices != i, the distribution of Algorithm 1 line 16 (and of the
+    argsort sampler), from k draws per row instead of NP. The draws are column by column (all
+    rows' r_1, then all rows' r_2, ...); ``optimiser.index_sampler: sequential``, the default.
+    """
+    _check_k(n_pop, k)
+    R = np.empty((n_pop, k), dtype=np.int64)
+    taken = np.arange(n_pop, dtype=np.int64)[:, None]  # per row, ascending
+    for c in range(k):
+        u = rng.integers(n_pop - 1 - c, size=n_pop)
+        for t in range(c + 1):
+            u += u >= taken[:, t]
+        R[:, c] = u
+        taken = np.sort(np.concatenate([taken, u[:, None]], axis=1), axis=1)
+    return R
+
+
+# optimiser.index_sampler: how the distinct indices r1 != r2 != r3 (!= r4) != i are drawn; a
+# value's position is its code in the numba kernel (``kernels.dc_kernels.SAMPLER_*``)
+INDEX_SAMPLERS = choices("IndexSamplers", "sequential argsort")
+_SAMPLE: dict[str, Callable] = {INDEX_SAMPLERS.sequential: distinct_indices_sequential,
+                                INDEX_SAMPLERS.argsort: distinct_indices_argsort}
+
+
+def distinct_indices(n_pop: int, k: int, rng: np.random.Generator,
+                     sampler: str = INDEX_SAMPLERS.sequential) -> np.ndarray:
+    """(NP, k) indices, distinct within each row and different from the row index, drawn by
+    ``sampler`` (one of INDEX_SAMPLERS)."""
+    if sampler not in _SAMPLE:
+        raise ValueError(f"index sampler {sampler!r}: allowed {', '.join(INDEX_SAMPLERS)}")
+    return _SAMPLE[sampler](n_pop, k, rng)
 
 
 def binomial_mask(n_pop: int, dim: int, CR: float, rng: np.random.Generator) -> np.ndarray:
@@ -77,13 +131,24 @@ def _current_to_best_1(X, R, best, order, F, K):
     return X + K * (best[None, :] - X) + F * (X[R[:, 0]] - X[R[:, 1]])
 
 
+def precedence(order) -> Callable:
+    """``precedes(q, p)`` (index arrays -> bool array): member q comes strictly before p in
+    rand/2/dir's order. ``order``: the rank position of each member (0 = best), or such a
+    function already (:func:`motorde.optimisers.mde.dir_precedence`)."""
+    if callable(order):
+        return order
+    return lambda q, p: order[q] < order[p]
+
+
 def _rand_2_dir(X, R, best, order, F, K):
     # u = w1 + F/2 (w1 - w2 + w3 - w4) with f(w1) < f(w2), f(w3) < f(w4); ``order`` is the
-    # rank position (0 = best) of each member.
+    # rank position (0 = best) of each member, or a precedence function (optimiser.dir_order):
+    # a pair is swapped only when its second member strictly precedes its first
+    before = precedence(order)
     a, b, c, d = (R[:, k] for k in range(4))
-    swap1 = order[b] < order[a]
+    swap1 = before(b, a)
     w1, w2 = np.where(swap1, b, a), np.where(swap1, a, b)
-    swap2 = order[d] < order[c]
+    swap2 = before(d, c)
     w3, w4 = np.where(swap2, d, c), np.where(swap2, c, d)
     return X[w1] + 0.5 * F * (X[w1] - X[w2] + X[w3] - X[w4])
 
@@ -174,15 +239,18 @@ def min_population(name: str) -> int:
 
 
 def trial_vectors(variant: Variant, X: np.ndarray, order: np.ndarray, F: float, K: float, CR: float,
-                  rng: np.random.Generator) -> np.ndarray:
+                  rng: np.random.Generator, index_sampler: str = INDEX_SAMPLERS.sequential,
+                  precedes: Callable | None = None) -> np.ndarray:
     """Mutation plus crossover for the whole population: U (NP, D).
 
-    order: (NP,) rank position of each member (0 = best) under the configured ranking.
+    order: (NP,) rank position of each member (0 = best) under the configured ranking, which
+    gives x_best and, unless ``precedes`` is given, rand/2/dir's order; index_sampler: how the
+    distinct indices are drawn (:func:`distinct_indices`).
     """
     n_pop, dim = X.shape
-    R = distinct_indices(n_pop, variant.n_indices, rng)
+    R = distinct_indices(n_pop, variant.n_indices, rng, index_sampler)
     best = X[int(np.argmin(order))]
-    V = variant.mutate(X, R, best, order, F, K)
+    V = variant.mutate(X, R, best, order if precedes is None else precedes, F, K)
     if variant.crossover == CROSSOVERS.bin:
         return np.where(binomial_mask(n_pop, dim, CR, rng), V, X)
     if variant.crossover == CROSSOVERS.exp:

@@ -10,8 +10,6 @@ from __future__ import annotations
 import contextlib
 from typing import Callable, Iterable, Iterator
 
-from joblib import Parallel, delayed, parallel_config
-
 from motorde.core.errors import UserError
 
 
@@ -41,6 +39,8 @@ def backend_session(cfg: dict) -> Iterator[None]:
         raise UserError(f"scheduler: cannot connect to {cfg['scheduler']!r} within "
                         f"{cfg.get('scheduler_timeout', 5.0):g} s (scheduler_timeout; {type(exc).__name__}: "
                         f"{first[:160]})") from None
+    from joblib import parallel_config
+
     try:
         _upload_plugins(client, cfg)
         with parallel_config(backend="dask"):
@@ -64,16 +64,23 @@ def _upload_plugins(client, cfg: dict) -> None:
                 client.upload_file(path)
 
 
+def runs_in_process(cfg: dict) -> bool:
+    """Whether :func:`map_tasks` computes the runs in this process, one after another."""
+    return cfg["backend"] == "sequential" or (cfg["jobs"] == 1 and cfg["backend"] != "dask")
+
+
 def map_tasks(fn: Callable, tasks: Iterable[tuple], cfg: dict) -> Iterator:
     """Yield ``fn(*args)`` for every ``args`` of ``tasks`` (consumed lazily), in completion order.
 
     Must be called inside :func:`backend_session` for backend dask.
     """
     jobs, backend = cfg["jobs"], cfg["backend"]
-    if backend == "sequential" or (jobs == 1 and backend != "dask"):
+    if runs_in_process(cfg):
         for args in tasks:
             yield fn(*args)
         return
+    from joblib import Parallel, delayed, parallel_config  # not for one job in this process
+
     calls = (delayed(fn)(*args) for args in tasks)
     if backend == "dask":  # the cluster's thread count decides; joblib ignores n_jobs here
         yield from Parallel(n_jobs=-1, return_as="generator_unordered", pre_dispatch="2*n_jobs")(calls)

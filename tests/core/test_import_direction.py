@@ -41,9 +41,13 @@ PENDING: set[tuple[str, str]] = {
     # the report still assembles the CVT sections and the reading study's itself (family report hooks next)
     ("motorde.analysis.report", "motorde.families.cvt.report"),
     ("motorde.analysis.report", "motorde.study.scoring"),
-    # a calibration config is told apart by the CVT family (one function for a config's kind next)
-    ("motorde.analysis.results", "motorde.families.cvt.calibration"),
 }
+
+
+# Modules whose string constants are a catalogue of names, never imported: kernels/twins.py lists
+# each kernel's numpy reference by its dotted path (a table for readers and its test), and imports
+# nothing of the project.
+NAMES_ONLY = {"motorde.kernels.twins"}
 
 
 def modules() -> dict[str, Path]:
@@ -65,7 +69,8 @@ def imports(name: str, path: Path, known: dict[str, Path]) -> set[str]:
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
         if isinstance(node, ast.Import):
             targets = [a.name for a in node.names]
-        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value in known:
+        elif (isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value in known
+              and name not in NAMES_ONLY):
             targets = [node.value]  # a module named as text: import_module, resources.files, registries
         elif isinstance(node, ast.ImportFrom):
             if node.level:  # relative: resolve against this module's package

@@ -5,12 +5,22 @@ from motorde.core.errors import ConfigError
 from motorde.core.schema import algorithm_entries, resolve
 from motorde.families.dc_motor import loop as dc_motor
 from motorde.optimisers import registry
+from motorde.optimisers.de_config import resolve_de_variants
 from motorde.optimisers.de_variants import compiled, min_population
 
 SCHEMA = dc_motor.SCHEMA
 # options added after results/ was committed: left out of run keys while at their default
 # (``config.hashed_settings``), so the committed runs keep their keys
-LATE_OPTIONS = ("memory.cap", "memory.nds_count")
+LATE_OPTIONS = ("memory.cap", "memory.nds_count", "optimiser.index_sampler", "optimiser.dir_order")
+# late options whose runs before the option existed had another value than today's default: at
+# that value they are left out of run keys (so the committed runs made with it keep their keys)
+LATE_OPTION_VALUES = {"optimiser.index_sampler": "argsort"}
+# algorithm params added after results/ was committed, left out of run keys and config hashes
+# while at their schema default in the same way (``config.hashed_settings``, ``store.run_key``)
+LATE_PARAMS = {alg: {k: registry.ONLINE_OPTIMISERS[alg].params_schema[k].default for k in keys}
+               for alg, keys in {"nsga2": ("constraint_handling",),
+                                 "pso": ("constraint_handling", "form", "w_start", "w_end", "topology",
+                                         "leader")}.items()}
 BUILTIN = ("mde",) + dc_motor.BASELINES
 
 
@@ -24,7 +34,7 @@ def resolve_algorithms(entries: list) -> list[dict]:
     out = []
     for path, name, entry in algorithm_entries(entries, names, lambda _: {"name", "variants", "params"}):
         if name == "mde":
-            resolved = dc_motor.resolve_de_variants(entry.get("variants"), path)
+            resolved = resolve_de_variants(entry.get("variants"), path)
             if entry.get("params"):  # only the resolved form's empty params (DE settings live in optimiser:)
                 raise ConfigError(f"{path}.params", entry["params"], "no params for algorithm mde "
                                   "(its settings are under optimiser:)")
