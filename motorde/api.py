@@ -30,7 +30,7 @@ if TYPE_CHECKING:  # the heavy modules load on first use, so ``import motorde`` 
 __all__ = ["RunResult", "run", "load_results", "summary", "compare", "report", "plot_run", "load_plugins",
            "register_family", "register_optimiser", "register_variant", "register_plant", "register_controller",
            "register_section", "Field", "Population", "evaluate_population", "update_archive", "child_survives",
-           "merge", "Plant", "Controller", "from_sympy"]  # noqa: F822
+           "merge", "Plant", "Controller", "from_sympy"]
 
 # what an optimiser plugin builds with (docs/plugins.md): the population type, its evaluation
 # (constraint violation included), the external memory's update and Algorithm 2's selection
