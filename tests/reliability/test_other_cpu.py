@@ -2,6 +2,7 @@
 family and engine) computed natively and as the CPU level below this one computes
 (``portability.emulation``: numpy's dispatch and glibc's variants of that level) agree within the
 documented bound (``portability.BOUNDS``), and so do the claims computed from them."""
+import json
 import os
 import subprocess
 import sys
@@ -11,10 +12,9 @@ import pandas as pd
 import pytest
 
 from motorde.analysis import portability
-from motorde.core.machine import cpu_isa
 
 ROOT = Path(__file__).resolve().parents[2]
-NATIVE = cpu_isa()
+NATIVE = portability.current_level()  # under make test-emulated: the level emulated, and one below it here
 EMULATED = portability.emulation(NATIVE)
 
 
@@ -68,3 +68,34 @@ def test_the_claims_agree(folders):
     b = _claims(emulated, EMULATED[1])
     assert len(a) > 0
     assert a[["claim", "verdict"]].equals(b[["claim", "verdict"]])
+
+
+def test_emulate_script_runs_a_command_under_the_lower_levels_environment():
+    """scripts/emulate.py (make test-emulated): the child sees the emulation's variables, or, on a
+    machine with no lower level, the environment as it was; a level not below this one is refused."""
+    code = "import json, os; print(json.dumps({k: os.environ.get(k) for k in ('NPY_DISABLE_CPU_FEATURES', 'GLIBC_TUNABLES')}))"
+    p = subprocess.run([sys.executable, str(ROOT / "scripts" / "emulate.py"), "--", sys.executable, "-c", code],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    seen = json.loads(p.stdout)
+    if EMULATED is None:
+        assert seen == {k: os.environ.get(k) for k in seen} and "no lower CPU level" in p.stderr
+    else:
+        assert seen == EMULATED[1] and EMULATED[0] in p.stderr
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "emulate.py"), "--target", "x86-64-v9", "--", "true"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "x86-64-v9" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_the_current_level_follows_an_emulation_environment(monkeypatch):
+    native = "x86-64-v4"
+    monkeypatch.delenv("GLIBC_TUNABLES", raising=False)
+    monkeypatch.delenv("NPY_DISABLE_CPU_FEATURES", raising=False)
+    assert portability.current_level(native) == native
+    target, env = portability.emulation(native)
+    for k, v in env.items():
+        monkeypatch.setenv(k, v)
+    assert portability.current_level(native) == target == "x86-64-v3"
+    assert portability.emulation(portability.current_level(native))[0] == "x86-64-v2"
+    monkeypatch.setenv("GLIBC_TUNABLES", "glibc.cpu.hwcaps=-AVX2")  # not one of motorde's emulations
+    assert portability.current_level(native) == native
