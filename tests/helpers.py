@@ -49,8 +49,10 @@ def write_config(path: Path, raw: dict) -> Path:
     return path
 
 
-def run_cli(*args: str, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess:
-    env = {**os.environ, "COLUMNS": "200"}
+def run_cli(*args: str, cwd: Path | None = None, timeout: float = 120,
+            env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    """``motorde *args`` in a subprocess; ``env``: variables added to (or replacing) this process's."""
+    env = {**os.environ, "COLUMNS": "200", **(env or {})}
     return subprocess.run([MOTORDE, *map(str, args)], cwd=cwd, capture_output=True, text=True,
                           timeout=timeout, env=env)
 
@@ -319,3 +321,71 @@ def mutated_yaml(draw):
         elif op == "indent":
             lines[j] = "  " + lines[j]
     return "".join(lines)
+
+
+# --- the worked examples (tests/examples/): an installed plugin package, a Dask cluster of processes ---
+
+def install_package(source: Path, where: Path) -> Path:
+    """``pip install`` the package folder ``source`` into ``where``/site, as a user's ``pip install``
+    would (its entry points included), with no network and without touching this venv: no index,
+    no dependencies, and the venv's own setuptools as the build backend. The folder is copied
+    first, since a build writes into it. Returns the site folder, for ``PYTHONPATH``.
+
+    A venv whose setuptools cannot build a wheel (before 70.1, without the wheel package) skips the
+    test locally and fails it in CI, where the [test] extra installs one that can."""
+    import importlib.metadata
+    import shutil
+
+    import pytest
+
+    try:
+        version = tuple(int(p) for p in importlib.metadata.version("setuptools").split(".")[:2])
+    except importlib.metadata.PackageNotFoundError:
+        version = (0, 0)
+    try:
+        importlib.metadata.version("wheel")
+        has_wheel = True
+    except importlib.metadata.PackageNotFoundError:
+        has_wheel = False
+    if version < (70, 1) and not has_wheel:
+        why = f"setuptools {'.'.join(map(str, version))} cannot build a wheel here (the [test] extra installs one that can)"
+        (pytest.fail if os.environ.get("CI") else pytest.skip)(why)
+    copy_ = where / "src"
+    shutil.copytree(source, copy_, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
+    site = where / "site"
+    proc = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
+                           "--no-index", "--disable-pip-version-check", "--target", str(site), str(copy_)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return site
+
+
+def with_path(*folders: Path) -> dict[str, str]:
+    """The environment variable PYTHONPATH with ``folders`` first, then this process's (the tests run
+    motorde from a checkout that way)."""
+    return {"PYTHONPATH": os.pathsep.join([*map(str, folders), *filter(None, [os.environ.get("PYTHONPATH")])])}
+
+
+def process_cluster(n_workers: int = 2, path: tuple[Path, ...] = ()):
+    """A Dask LocalCluster of ``n_workers`` worker processes (one thread each), with the folders
+    ``path`` first on their module path: they import motorde, and the plugins a run names, by
+    themselves. (A spawned process starts from its parent's ``sys.path``, not from PYTHONPATH, so
+    ``path`` goes on this process's ``sys.path`` while the workers start, and off again.)"""
+    import contextlib
+
+    from distributed import LocalCluster
+
+    @contextlib.contextmanager
+    def cluster():
+        added = [str(p) for p in path if str(p) not in sys.path]
+        sys.path[:0] = added
+        try:
+            c = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, protocol="tcp://",
+                             host="127.0.0.1", dashboard_address=None)
+        finally:
+            for p in added:
+                sys.path.remove(p)
+        with c:
+            yield c
+
+    return cluster()

@@ -32,7 +32,8 @@ def test_the_documented_session_runs(tmp_path, monkeypatch):
     namespace: dict = {"__name__": "__docs_api__"}
     try:
         for i, code in enumerate(blocks):
-            exec(compile(code, f"docs/api.md block {i + 1}", "exec"), namespace)
+            # dont_inherit: the blocks run as a notebook would, without this file's __future__ imports
+            exec(compile(code, f"docs/api.md block {i + 1}", "exec", dont_inherit=True), namespace)
     finally:
         from motorde.optimisers import registry
 

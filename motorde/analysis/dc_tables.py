@@ -32,16 +32,21 @@ def _pv(x) -> float:
 
 # --- data quality -------------------------------------------------------------------------------
 
-def data_quality(experiments: dict[str, Experiment]) -> Table:
+def data_quality(experiments: dict[str, Experiment], metrics: dict[str, str] | None = None) -> Table:
+    """Runs found, missing seeds, diverged and faulty runs per experiment, algorithm and variant.
+    ``metrics``: {experiment: the row column whose inf / NaN marks a diverged / faulty run}
+    (default mean_abs_error, the DC motor's)."""
     rows = []
     for name, exp in experiments.items():
+        metric = (metrics or {}).get(name, "mean_abs_error")
         for alg, var in exp.configured():
             df = exp.select(alg, var)
             expected = exp.expected_seeds(alg)
             present = sorted(df["seed"].tolist())
             missing = sorted(set(expected) - set(present))
-            e = df["mean_abs_error"].to_numpy(float)
-            n_div = int((np.isinf(e) | df["diverged"].to_numpy(bool)).sum())
+            e = pd.to_numeric(df[metric], errors="coerce").to_numpy(float)
+            diverged = df["diverged"].to_numpy(bool) if "diverged" in df else np.zeros(len(df), bool)
+            n_div = int((np.isinf(e) | diverged).sum())
             rows.append({"experiment": name, "algorithm": alg, "variant": var, "runs": len(df),
                          "expected": len(expected), "missing seeds": "not run" if df.empty else compact_seeds(missing),
                          "diverged": n_div, "faulty (NaN)": int(np.isnan(e).sum()),

@@ -133,12 +133,12 @@ def fidelity_headline(summaries: dict, dc_claims: list[dict]) -> str:
               f"Why they differ: [docs/reproduction.md]({REASONS['DC']}).")
 
 
-def quality_headline(dq: Table) -> str:
+def quality_headline(dq: Table, what: str = "DC-motor runs") -> str:
     f = dq.frame
     if f.empty:
         return ""
     missing = int((f["expected"] - f["runs"]).clip(lower=0).sum())
-    return (f"**Data quality**: {int(f['runs'].sum())} DC-motor runs in {f['experiment'].nunique()} experiment(s); "
+    return (f"**Data quality**: {int(f['runs'].sum())} {what} in {f['experiment'].nunique()} experiment(s); "
             f"{int(f['diverged'].sum())} diverged, {int(f['faulty (NaN)'].sum())} faulty, {missing} configured "
             "run(s) missing ([data quality](#data-quality)).")
 
@@ -290,16 +290,22 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
     from motorde.analysis import claims as claims_mod
     from motorde.analysis.html_report import write_html
 
+    from motorde.analysis import generic
+
     dc = {k: v for k, v in everything.items() if v.family == "dc_motor"}
+    # experiments of a family without paper sections (family: online, a plugin's): the generic report
+    gen = {k: v for k, v in everything.items() if generic.is_generic(v)}
     others = {k: v for k, v in everything.items() if v.family != "dc_motor"}
     matches = {k: v.paper_match() for k, v in dc.items()}
     paper = {k: v for k, v in dc.items() if matches[k][0]}
     user = {k: v for k, v in dc.items() if not matches[k][0] and not v.config.get("sweep_point")}
+    user.update((k, v) for k, v in gen.items() if not v.config.get("sweep_point"))
+    gen_metric = {k: generic.primary_metric(v) for k, v in gen.items()}
     tdir, fdir = out_dir / "tables", out_dir / "figures"
     tdir.mkdir(parents=True, exist_ok=True)
     fdir.mkdir(parents=True, exist_ok=True)
 
-    dq = data_quality(dc)
+    dq = data_quality({**dc, **gen}, gen_metric)
     perf_all, summaries = performance_tables(paper)
     perf = [t for t in perf_all if t.name.split("_", 1)[1] in paper]
     comps = comparisons(paper, n_boot=n_boot)
@@ -320,8 +326,23 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
                           "the paper's own printed numbers (Tables 2-8); for the CVT claims, what the paper reports. "
                           "evidence: the table or figure behind the verdict."])
     # your own experiments and sweeps: tables, tests across the points, LaTeX, a generated summary
-    own = [a for a in ([own_mod.analyse(n, [e], n_boot) for n, e in user.items()] +
-                       [own_mod.analyse(b, m, n_boot) for b, m in own_mod.sweep_groups(dc).items()]) if a is not None]
+    def own_analysis(name: str, members: list[Experiment]):
+        exp = members[0]
+        if exp.name not in gen:
+            return own_mod.analyse(name, members, n_boot)
+        metric = gen_metric[exp.name]
+        lower = metric not in generic.family_info(exp).higher_is_better
+        return own_mod.analyse(name, members, n_boot, metric, lower, unit="")
+
+    sweeps_of = own_mod.sweep_groups({**dc, **gen})
+    own = [a for a in ([own_analysis(n, [e]) for n, e in user.items()] +
+                       [own_analysis(b, m) for b, m in sweeps_of.items()]) if a is not None]
+    # every metric of a generic family per algorithm and variant, beside the primary one's summary
+    gen_tables = {n: t for n, e in gen.items() if not e.config.get("sweep_point")
+                  for t in [generic.metrics_table(n, e)] if t is not None}
+    for a in own:
+        if a.name in gen_tables:
+            a.tables.insert(1, gen_tables[a.name])
     own_tables = [t for a in own for t in a.tables]
     bench = benchmark_tables(others)
     fid = [fidelity_table(summaries, dc_claims)] if paper else []
@@ -342,7 +363,14 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
     if figures:
         from motorde.analysis import figures as figs
         fig_paths = figs.all_figures(paper, fdir, warnings)
-        for base, members in own_mod.sweep_groups(dc).items():
+        for name in gen:
+            if not gen[name].config.get("sweep_point"):
+                arrays = generic.array_figures(name, gen[name], fdir)
+                sweep_figs.setdefault(name, []).extend(p for p in arrays if p.suffix == ".png")
+                fig_paths += arrays
+        for base, members in sweeps_of.items():
+            if any(m.name in gen and gen_metric[m.name] != "mean_abs_error" for m in members):
+                continue  # the sweep figures draw the per-run mean |e|
             for stem, make in ((f"sweep_{base}", figs.make_sweep), (f"sweep_{base}_heatmap", figs.make_sweep_heatmap)):
                 fig = make(base, members)
                 if fig is not None:
@@ -402,7 +430,9 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, own_anal
               claims_table, fig_paths, warnings, cvt_table_objs, matches, paper, summaries, dc_claims,
               fid, study=()) -> Document:
     cvt_tables = cvt_table_objs
-    has_dc = any(e.family == "dc_motor" for e in experiments.values())
+    from motorde.analysis.generic import is_generic
+
+    has_dc = any(e.family == "dc_motor" or is_generic(e) for e in experiments.values())
     papers = [n for present, n in ((bool(paper), PAPER_DC), (bool(cvt_tables), PAPER_CVT)) if present]
     title = "Reproduction report" + (f": {'; '.join(papers)}" if papers else "")
 
@@ -416,7 +446,9 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, own_anal
     if not len(claims_table.frame):
         summary.append("- No claim of either paper is tested by these results (no experiment matches a shipped "
                        "paper config).")
-    for line in (fidelity_headline(summaries, dc_claims) if paper else "", quality_headline(dq) if has_dc else ""):
+    for line in (fidelity_headline(summaries, dc_claims) if paper else "", quality_headline(dq, "DC-motor runs" if all(e.family == "dc_motor" for e in experiments.values()
+                                                if e.family == "dc_motor" or is_generic(e)) else "runs")
+                  if has_dc else ""):
         if line:
             summary.append(line)
     if cvt_tables:
@@ -439,8 +471,14 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, own_anal
         for a in own_analyses:
             if not a.keys:
                 why = matches.get(a.name, (False, ""))[1]
+                exp = experiments.get(a.name)
+                fam = [f"Family {md_code(exp.family)}: the summary of its primary metric, every metric it names, "
+                       "the variants compared, and one figure per time series its runs store (the first seed of "
+                       f"each variant; one run's: {md_code('motorde plot RESULTS --run RUN_ID')})."] \
+                    if exp is not None and is_generic(exp) else []
                 mine.children.append(Section(a.name, ([f"Not a paper configuration: {md_text(why)}."] if why else [])
-                                             + a.text, a.tables))
+                                             + fam + a.text, a.tables,
+                                             [Figure(p) for p in sweep_figs.get(a.name, [])]))
                 continue
             figs_ = [Figure(p) for p in sweep_figs.get(a.name, [])]
             text = [f"Swept: {', '.join(md_code(k) for k in a.keys)}. Per sweep point, algorithm and variant: mean ± "

@@ -29,7 +29,9 @@ RUN_KEYS = ("t", "x", "u", "p_true", "p_applied", "window_t", "window_J1", "wind
 
 
 def error(arr: dict, w_ref: float) -> np.ndarray:
-    """|e(t)| = |w_r - x2(t)|, (T,)."""
+    """|e(t)| = |w_r - x2(t)|, (T,); a run of another plant stores its error r - x_out as ``e``."""
+    if "e" in arr:
+        return np.abs(np.asarray(arr["e"], float))
     return np.abs(w_ref - np.asarray(arr["x"], float)[:, 1])
 
 

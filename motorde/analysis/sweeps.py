@@ -70,13 +70,14 @@ class OwnAnalysis:
     latex: dict[str, str] = field(default_factory=dict)   # table name -> the jMetalPy-style .tex
 
 
-def _summary_table(name: str, frame: pd.DataFrame, keys: list[str], sweep: bool) -> Table:
+def _summary_table(name: str, frame: pd.DataFrame, keys: list[str], sweep: bool, metric: str = METRIC,
+                   lower: bool = True, unit: str = " (rad/s)") -> Table:
     rows = []
     ids = (["point"] if sweep else []) + ["algorithm", "variant"]
     for gkey, g in frame.groupby(ids, sort=False):
         gkey = gkey if isinstance(gkey, tuple) else (gkey,)
         lab = dict(zip(ids, gkey))
-        r = cmp._summary_rows("", "", g, METRIC, True)
+        r = cmp._summary_rows("", "", g, metric, lower)
         rows.append({**{k: g[k].iloc[0] for k in keys}, "algorithm": lab["algorithm"], "variant": lab["variant"],
                      "runs": r["runs"], "diverged": int(g["diverged"].astype(bool).sum()) if "diverged" in g else
                      r["not finite"], "mean": r["mean"], "std": r["std"], "median": r["median"], "IQR": r["IQR"],
@@ -84,10 +85,11 @@ def _summary_table(name: str, frame: pd.DataFrame, keys: list[str], sweep: bool)
     cols = [*keys, "algorithm", "variant", "runs", "diverged", "mean", "std", "median", "IQR", "best", "worst",
             "u violations (runs)"]
     what = "per sweep point, algorithm and variant" if sweep else "per algorithm and variant"
-    return Table(f"{'sweep' if sweep else 'user'}_{name}", f"{name}: per-run mean |e| {what}",
+    label = "mean |e|" if metric == METRIC else metric
+    return Table(f"{'sweep' if sweep else 'user'}_{name}", f"{name}: per-run {label} {what}",
                  pd.DataFrame(rows, columns=cols),
-                 ["mean ± std (sample std of the per-run means, ddof = 1), median, IQR (q3 - q1), best and worst of "
-                  "the runs' mean |e| (rad/s); diverged runs are left out and make worst inf. u violations: runs whose "
+                 [f"mean ± std (sample std of the per-run {'means' if metric == METRIC else 'values'}, ddof = 1), "
+                  f"median, IQR (q3 - q1), best and worst of the runs' {label}{unit}; diverged runs are left out and make worst inf. u violations: runs whose "
                   "commanded u left [u_min, u_max] at some step (the actuator bounds)."])
 
 
@@ -108,21 +110,24 @@ def _violations_text(frame: pd.DataFrame, sweep: bool) -> list[str]:
         if out else []
 
 
-def analyse(name: str, members: list[Experiment], n_boot: int = 2000) -> OwnAnalysis | None:
-    """The tables, tests and summary of one sweep (several points) or one experiment (one member)."""
+def analyse(name: str, members: list[Experiment], n_boot: int = 2000, metric: str = METRIC,
+            lower: bool = True, unit: str = " (rad/s)") -> OwnAnalysis | None:
+    """The tables, tests and summary of one sweep (several points) or one experiment (one member),
+    on the row column ``metric`` (the per-run mean |e| of the DC motor; a generic family's primary
+    metric, in ``unit``), lower is better unless ``lower`` is False."""
     frame = runs_frame(name, members)
-    if frame.empty or METRIC not in frame:
+    if frame.empty or metric not in frame:
         return None
-    frame[METRIC] = pd.to_numeric(frame[METRIC], errors="coerce")
+    frame[metric] = pd.to_numeric(frame[metric], errors="coerce")
     sweep = any(exp.config.get("sweep_point") for exp in members)
     keys = swept_keys(members) if sweep else []
-    summ = _summary_table(name, frame, keys, sweep)
+    summ = _summary_table(name, frame, keys, sweep, metric, lower, unit)
     tables = [summ]
     text: list[str] = []
     latex: dict[str, str] = {}
-    data = frame[frame[METRIC].notna()]
+    data = frame[frame[metric].notna()]
     if sweep and data["point"].nunique() > 1:
-        by_point = cmp.compare(data, METRIC, by="point", n_boot=n_boot)
+        by_point = cmp.compare(data, metric, by="point", lower_is_better=lower, n_boot=n_boot)
         ts = {t.name: t for t in cmp.tables(by_point)}
         omni = ts["compare_friedman"]
         if len(omni.frame):
@@ -142,7 +147,7 @@ def analyse(name: str, members: list[Experiment], n_boot: int = 2000) -> OwnAnal
                  for p in cmp.summary_text(by_point)]
     groups = data.groupby(["algorithm", "variant"]).ngroups
     if groups > 1:
-        by_var = cmp.compare(data, METRIC, by="variant", n_boot=n_boot)
+        by_var = cmp.compare(data, metric, by="variant", lower_is_better=lower, n_boot=n_boot)
         tex, frame_v = cmp.latex_table(by_var)
         tname = f"{'sweep' if sweep else 'user'}_{name}_median_iqr"
         ref = list(dict.fromkeys(by_var.summary["group"]))[0]

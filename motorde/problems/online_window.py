@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import inspect
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -252,12 +252,17 @@ class OnlineWindowProblem:
 
 # --- a plant from a symbolic model ----------------------------------------------------------------
 
-def from_sympy(states, params, u, f, *, p_true: Callable, p_nominal, x0, output: int = 0, t=None,
+def from_sympy(states: Sequence, params: Sequence, u: Any, f: Sequence, *, p_true: Callable,
+               p_nominal: Sequence[float], x0: Sequence[float], output: int = 0, t: Any = None,
                disturbance: Callable | None = None, jit: bool = True) -> Plant:
     """A :class:`Plant` from a sympy model dx/dt = f(t, x, u, p): ``states``, ``params`` lists of
     sympy symbols, ``u`` (and optionally ``t``) symbols, ``f`` the list of n_x expressions. The
     Jacobians are derived by sympy; the numpy functions are vectorised by ``lambdify``, and with
-    ``jit`` (numba installed) the compiled functions of the fast path are generated too."""
+    ``jit`` (numba installed) the compiled functions of the fast path are generated too.
+
+    sin, cos and atan2 in the expressions are the C library's (``kernels.libm``), so a plant built
+    of them gives the same floats on every CPU; numpy's other transcendental loops (exp, tanh, ...)
+    are chosen by CPU when numpy is imported (docs/plugins.md, "Same numbers on another CPU")."""
     import sympy as sp
 
     tsym = t if t is not None else sp.Symbol("t")
@@ -268,12 +273,20 @@ def from_sympy(states, params, u, f, *, p_true: Callable, p_nominal, x0, output:
     args = [tsym, *states, u, *params]
 
     def vectorised(exprs, shape):
-        fn = sp.lambdify(args, list(exprs), modules="numpy")
+        from motorde.kernels import libm
+
+        fn = sp.lambdify(args, list(exprs), modules=[{"sin": libm.sin, "cos": libm.cos, "atan2": libm.arctan2},
+                                                     "numpy"])
+
+        width = int(np.prod(shape))
 
         def call(t, x, uu, p):
-            vals = fn(t, *np.moveaxis(x, -1, 0), uu, *np.moveaxis(p, -1, 0))
-            n = x.shape[0]
-            return np.stack([np.broadcast_to(np.asarray(v, float), (n,)) for v in vals], axis=1).reshape((n, *shape))
+            # column by column (x (N, n_x), p (N, n_p)); a constant entry broadcasts into its column
+            vals = fn(t, *x.T, uu, *p.T)
+            out = np.empty((x.shape[0], width))
+            for j, v in enumerate(vals):
+                out[:, j] = v
+            return out.reshape((x.shape[0], *shape))
         return call
 
     kernels = _sympy_jit(args, states, params, u, tsym, f, jx, jp) if jit else None

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from reliability_helpers import run_cli, small_raw, write_config
+from tests.helpers import run_cli, small_raw, write_config
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "my_optimiser.py"

@@ -10,7 +10,7 @@ import pytest
 import motorde
 from motorde.core import plugins
 from motorde.runner.runner import plan
-from reliability_helpers import small_raw
+from tests.helpers import small_raw
 
 ROOT = Path(__file__).resolve().parents[2]
 PLUGIN = '''

@@ -56,7 +56,8 @@ PLANT = from_sympy([theta, omega], [a1, a2, a3], u, [omega, a1 * sp.sin(theta) -
 def law(t, x, r, P, gains):
     """u (N,) for each estimate P (N, 3) in the measured state x = (theta, omega)."""
     v = gains["kp"] * (r - x[0]) - gains["kd"] * x[1]
-    return (-P[:, 0] * np.sin(x[0]) + P[:, 1] * x[1] + v) / P[:, 2]
+    # math.sin of the one measured angle: the C library's, as in law_jit (numpy's sin is chosen by CPU)
+    return (-P[:, 0] * math.sin(x[0]) + P[:, 1] * x[1] + v) / P[:, 2]
 
 
 @njit(cache=False, error_model="numpy")  # a candidate with a3 = 0 gives inf, as in numpy, not an exception

@@ -76,6 +76,7 @@ SCHEMA = {
 METRICS = ("mean_abs_error", "max_abs_error", "std_abs_error", "mean_nds", "u_violations", "infeasible_choices",
            "n_evaluations")
 ARRAYS = {"x": "true states", "y": "measured states", "u": "commanded input", "r": "reference",
+          "e": "tracking error r - x_out",
           "p_applied": "applied p_bar", "p_raw": "the decision's p_bar", "p_true": "true parameters",
           "window_J1": "chosen J1 per window", "window_J2": "chosen J2 per window",
           "window_n_front": "memory size per window"}

@@ -34,7 +34,9 @@ def reference(t: np.ndarray, ref: dict) -> np.ndarray:
         return np.full(t.shape, ref["value"])
     if ref["kind"] == "step":
         return np.where(t >= ref["t_step"], ref["value"], 0.0)
-    return ref["value"] + ref["amplitude"] * np.sin(2.0 * np.pi * t / ref["period"])
+    from motorde.kernels import libm  # the C library's sin: the same floats on every CPU (core.portable)
+
+    return ref["value"] + ref["amplitude"] * libm.sin(2.0 * np.pi * t / ref["period"])
 
 
 @lru_cache(maxsize=None)
@@ -136,6 +138,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
                         window_fronts=np.concatenate(fronts) if fronts else None,
                         error=r - x[:, plant.output])
     res.arrays["r"] = r
+    res.arrays["e"] = r - x[:, plant.output]  # the error the metrics average (the plant's output is the family's)
     return res
 
 
