@@ -9,7 +9,7 @@ from pathlib import Path
 
 import typer
 
-WHAT = ("configs", "algorithms", "variants", "runs")
+WHAT = ("configs", "algorithms", "variants", "runs", "families", "plants", "controllers")
 BY = ("auto", "experiment", "variant", "point")
 
 

@@ -1,4 +1,5 @@
-"""`motorde list configs|algorithms|variants|runs [TARGET]`: what there is to run or to look at."""
+"""`motorde list configs|algorithms|variants|runs|families|plants|controllers [TARGET]`: what there
+is to run or to look at, motorde's own and what the plugins registered."""
 from __future__ import annotations
 
 import json
@@ -13,7 +14,7 @@ from motorde_cli import complete
 from motorde_cli.errors import print_error
 
 err = Console(stderr=True)
-WHAT = ("configs", "algorithms", "variants", "runs")
+WHAT = ("configs", "algorithms", "variants", "runs", "families", "plants", "controllers")
 
 
 def config_family(raw: dict) -> str:
@@ -65,12 +66,47 @@ def _algorithms(family: Optional[str]) -> list[dict]:
     return recs
 
 
+def _by(kind: str, name: str) -> str:
+    """Who registered ``name``: motorde, or the plugin (its module name)."""
+    from motorde.core import plugins
+
+    who = plugins.owner(kind, name)
+    return "motorde" if who in (None, plugins.BUILTIN) else who
+
+
+def _families() -> list[dict]:
+    from motorde.families import FAMILY_MODULES, family_names
+
+    family_names()  # the installed plugins' families too
+    return [{"family": n, "registered by": _by("family", n),
+             "module": v if isinstance(v, str) else getattr(v, "__name__", "")} for n, v in FAMILY_MODULES.items()]
+
+
+def _plants() -> list[dict]:
+    from motorde.core import plugins
+    from motorde.problems.online_window import PLANTS
+
+    plugins.load_entry_points()
+    return [{"plant": n, "states": ", ".join(p.state_names) or str(p.n_x),
+             "parameters": ", ".join(p.param_names) or str(p.n_p), "fast path": p.jit is not None,
+             "registered by": _by("plant", n)} for n, p in PLANTS.items()]
+
+
+def _controllers() -> list[dict]:
+    from motorde.core import plugins
+    from motorde.problems.online_window import CONTROLLERS
+
+    plugins.load_entry_points()
+    return [{"controller": n, "gains": ", ".join(f"{g}={v:g}" for g, v in c.gains.items()),
+             "fast path": c.jit is not None, "registered by": _by("controller", n)} for n, c in CONTROLLERS.items()]
+
+
 def _variants(config: Optional[Path]) -> list[dict]:
     if config is None:  # the DE variants every family's mde accepts
         from motorde.optimisers.de_variants import VARIANTS
 
-        return [{"variant": n, "uses K": v.uses_K, "uses best": v.uses_best, "crossover": v.crossover}
-                for n, v in VARIANTS.items()]
+        return [{"variant": n, "uses K": v.uses_K, "uses best": v.uses_best, "crossover": v.crossover,
+                 "registered by": _by("variant", n)} for n, v in VARIANTS.items()]
     from motorde.runner.runner import plan
 
     recs = []
@@ -88,15 +124,16 @@ def _variants(config: Optional[Path]) -> list[dict]:
 
 
 def list_(
-    what: str = typer.Argument(..., metavar="WHAT", help="configs, algorithms, variants or runs.",
-                               autocompletion=complete.what),
+    what: str = typer.Argument(..., metavar="WHAT", help="configs, algorithms, variants, runs, families, plants "
+                               "or controllers.", autocompletion=complete.what),
     target: Optional[Path] = typer.Argument(None, metavar="TARGET",
                                             help="configs: a folder (default configs/); algorithms: a family; "
                                                  "variants: a config (default: every DE variant); runs: a "
                                                  "results folder (default results/)."),
     format: str = typer.Option("text", "--format", metavar="FORMAT", help="text or json."),
 ) -> None:
-    """List configs, algorithms, variants (of a config) or stored runs."""
+    """List configs, algorithms, variants (of a config), stored runs, or the families, plants and
+    controllers there are (motorde's own and the plugins')."""
     try:
         if what not in WHAT:
             from motorde.analysis.run_lookup import did_you_mean
@@ -110,6 +147,10 @@ def list_(
             recs = _algorithms(str(target) if target is not None else None)
         elif what == "variants":
             recs = _variants(target)
+        elif what in ("families", "plants", "controllers"):
+            if target is not None:
+                raise UserError(f"TARGET: {what} takes none, got {str(target)!r}")
+            recs = {"families": _families, "plants": _plants, "controllers": _controllers}[what]()
         else:
             from motorde.analysis.run_lookup import list_runs
 

@@ -15,7 +15,7 @@ from motorde_cli.errors import print_error
 
 err = Console(stderr=True)
 IDENTITY = ("experiment", "algorithm", "variant", "seed")
-PROVENANCE = ("run_key", "config_hash", "git_commit", "motorde_version", *FINGERPRINT_COLUMNS, "wall_seconds")
+PROVENANCE = ("run_key", "config_hash", "git_commit", "motorde_version", "plugins", *FINGERPRINT_COLUMNS, "wall_seconds")
 
 
 def _plain(v):

@@ -11,7 +11,8 @@ __version__ = "0.1.0"
 _API = ("RunResult", "run", "load_results", "summary", "compare", "report", "plot_run", "load_plugins",
         "register_family", "register_optimiser", "register_variant", "register_plant", "register_controller",
         "register_section", "Field", "Population", "evaluate_population", "update_archive", "child_survives",
-        "merge", "Plant", "Controller", "from_sympy")
+        "merge", "Plant", "Controller", "from_sympy", "Section", "Table", "Figure", "save_figure", "ConfigError",
+        "UserError")
 
 __all__ = ["run_experiment", "__version__", *_API]
 

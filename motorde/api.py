@@ -30,7 +30,7 @@ if TYPE_CHECKING:  # the heavy modules load on first use, so ``import motorde`` 
 __all__ = ["RunResult", "run", "load_results", "summary", "compare", "report", "plot_run", "load_plugins",
            "register_family", "register_optimiser", "register_variant", "register_plant", "register_controller",
            "register_section", "Field", "Population", "evaluate_population", "update_archive", "child_survives",
-           "merge", "Plant", "Controller", "from_sympy"]
+           "merge", "Plant", "Controller", "from_sympy", "Section", "Table", "Figure", "save_figure", "ConfigError", "UserError"]
 
 # what an optimiser plugin builds with (docs/plugins.md): the population type, its evaluation
 # (constraint violation included), the external memory's update and Algorithm 2's selection
@@ -38,7 +38,10 @@ _KIT = {"Field": "motorde.core.schema", "Population": "motorde.core.problem",
         "evaluate_population": "motorde.core.problem", "update_archive": "motorde.optimisers.archive",
         "child_survives": "motorde.optimisers.selection", "merge": "motorde.optimisers.selection",
         "Plant": "motorde.problems.online_window", "Controller": "motorde.problems.online_window",
-        "from_sympy": "motorde.problems.online_window"}
+        "from_sympy": "motorde.problems.online_window", "Section": "motorde.analysis.report_doc",
+        "Table": "motorde.analysis.tables", "Figure": "motorde.analysis.report_doc",
+        "save_figure": "motorde.analysis.figures", "ConfigError": "motorde.core.errors",
+        "UserError": "motorde.core.errors"}
 
 
 
@@ -236,8 +239,10 @@ def register_controller(name: str, law: Callable, *, gains: Mapping[str, float] 
 
 
 def register_section(name: str, build: Callable[..., object]) -> None:
-    """Add a report section: ``build(experiments) -> list[Block] | None`` for ``motorde stats``
-    (docs/plugins.md, "A report section")."""
+    """Add a report section for ``motorde stats``: ``build(experiments, figures) -> Section |
+    list[Section] | None``, with ``experiments`` {name: Experiment} (runs, config, family,
+    load_arrays) and ``figures`` the folder for its figures; a Section holds text, Tables and
+    Figures (docs/plugins.md, "A report section")."""
     from motorde.analysis.sections import register_section as _register
 
     _register(name, build)
@@ -247,5 +252,5 @@ def __getattr__(name: str):
     if name in _KIT:
         import importlib
 
-        return getattr(importlib.import_module(_KIT[name]), name)
+        return getattr(importlib.import_module(_KIT[name]), "save" if name == "save_figure" else name)
     raise AttributeError(f"module 'motorde.api' has no attribute {name!r}")

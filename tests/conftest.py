@@ -15,7 +15,7 @@ import motorde  # noqa: E402,F401
 
 # Test-only reference libraries. Locally a missing one skips the module that needs it; in CI a
 # silent skip would hide lost coverage, so there it is an error before any test runs.
-REQUIRED_IN_CI = ("pymoo", "dask.distributed")
+REQUIRED_IN_CI = ("pymoo", "dask.distributed", "sympy")
 
 
 # --- running on several cores (pytest-xdist; `make test` passes -n, pyproject sets --dist loadgroup) ---

@@ -349,8 +349,11 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
     from motorde.study.scoring import report_sections  # the reading study's outputs, when present
     study = report_sections(results_dir, out_dir) if study_from is None else \
         report_sections(study_from[0], out_dir, study_from[1], study_from[2])
+    from motorde.analysis.sections import build_sections  # the plugins' report sections
+
+    extra = build_sections(everything, fdir, warnings)
     tables = [dq, *perf, *wil, *([pcheck] if pcheck else []), *fid, *own_tables, *bench, claims_table,
-              *(t for sec in study for t in sec.tables)]
+              *(t for sec in study for t in sec.tables), *(t for sec in extra for t in _all_tables(sec))]
     for t in tables:
         write_table(t, tdir)
     for a in own:
@@ -389,12 +392,22 @@ def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], 
             warnings.append(f"{name}: not compared with the paper: {why}")
     fig_paths += [f.path.with_suffix(ext) for sec in study for f in sec.figures for ext in (".png", ".pdf")
                   if f.path.with_suffix(ext).is_file()]
+    fig_paths += [f.path.with_suffix(ext) for sec in extra for f in _all_figures(sec) for ext in (".png", ".pdf")
+                  if f.path.with_suffix(ext).is_file()]
     doc = _document(results_dir, out_dir, everything, dq, perf, wil, pcheck, own, sweep_figs,
                     bench, claims_table, fig_paths, warnings, cvt_table_objs, matches, paper, summaries, dc_claims,
-                    fid, study)
+                    fid, study, extra)
     write_markdown(doc, out_dir / "REPORT.md")
     write_html(doc, out_dir / "index.html")
     return ReportResult(out_dir, tables, claim_rows, fig_paths, warnings, list(dc), cvt_tables, doc)
+
+
+def _all_tables(sec: Section) -> list[Table]:
+    return [*sec.tables, *(t for child in sec.children for t in _all_tables(child))]
+
+
+def _all_figures(sec: Section) -> list[Figure]:
+    return [*sec.figures, *(f for child in sec.children for f in _all_figures(child))]
 
 
 def _provenance(experiments: dict[str, Experiment]) -> list[str]:
@@ -428,7 +441,7 @@ def _figs(paths: list[Path], prefix: tuple[str, ...]) -> list[Figure]:
 
 def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, own_analyses, sweep_figs, bench,
               claims_table, fig_paths, warnings, cvt_table_objs, matches, paper, summaries, dc_claims,
-              fid, study=()) -> Document:
+              fid, study=(), extra=()) -> Document:
     cvt_tables = cvt_table_objs
     from motorde.analysis.generic import is_generic
 
@@ -527,6 +540,7 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, own_anal
     if bench:
         sections.append(Section("Optimiser benchmarks", ["ZDT1-3, TNK and SRN: hypervolume and IGD over seeds."], bench))
     sections += study  # the reading study (docs/readings.md): claim robustness, the fitted reading
+    sections += extra  # the plugins' sections (motorde.register_section)
     sections.append(Section("Provenance", _provenance(experiments)))
     if not fig_paths:
         sections.append(Section("Figures", ["No figures were produced."]))

@@ -354,9 +354,13 @@ def config_shape_problem(cfg) -> str | None:
     if not isinstance(cfg, dict):
         return f"a {type(cfg).__name__}, not a mapping"
     family = cfg.get("family", "dc_motor")
-    if not isinstance(family, str) or family not in FAMILY_MODULES:
+    if not isinstance(family, str):
         return f"family {family!r} is not one of {', '.join(FAMILY_MODULES)}"
-    schema = {**common_schema(tuple(FAMILY_MODULES)), **get_family(family).SCHEMA}
+    if family not in FAMILY_MODULES:
+        _load_named_plugins(cfg)
+    # a family whose plugin is not here: its runs are read with the sections every config has
+    own = get_family(family).SCHEMA if family in FAMILY_MODULES else {}
+    schema = {**common_schema(tuple(FAMILY_MODULES)), **own}
 
     def walk(given: dict, spec: dict, path: str) -> str | None:
         for key, value in given.items():
@@ -398,6 +402,27 @@ def config_shape_problem(cfg) -> str | None:
     if not isinstance(cfg.get("sweep_point", {}) or {}, dict):
         return "sweep_point is not a mapping"
     return None
+
+
+def _load_named_plugins(cfg: dict) -> None:
+    """Import the plugins a resolved config names (and the installed ones), so that the report
+    knows the family they registered; one that cannot be imported here is passed over (the runs
+    are still read, with the common sections)."""
+    from motorde.core import plugins
+
+    named = cfg.get("plugins") or []
+    if not isinstance(named, list):
+        return
+    try:
+        plugins.load_entry_points()
+    except plugins.PluginError:
+        pass
+    for spec in named:
+        if isinstance(spec, str):
+            try:
+                plugins.load([spec])
+            except plugins.PluginError:
+                pass
 
 
 def _resolved_config(exp_dir: Path, warnings: list[str]) -> dict:

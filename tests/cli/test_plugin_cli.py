@@ -1,9 +1,13 @@
 """`motorde --plugin MODULE` anywhere on the line, for every command; a broken plugin is one line."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
-from tests.helpers import run_cli, small_raw, write_config
+import pandas as pd
+import pytest
+
+from tests.helpers import read_runs, run_cli, small_raw, write_config
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "my_optimiser.py"
@@ -31,3 +35,102 @@ def test_a_broken_plugin_is_one_line_and_exit_2(tmp_path):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     assert "plugin pl_broken: import failed at pl_broken.py:2 (RuntimeError: half-written plugin)" in proc.stderr
+
+
+# A family of its own in one file: a noisy quadratic searched by a random walk, one variant per
+# step size. It stores a per-run array, names its metric, and registers nothing else.
+TOY_FAMILY = '''
+"""A toy family: algorithm walk minimises (x - target)^2 plus noise by a random walk."""
+import numpy as np
+import motorde
+from motorde.core.seeding import STREAM_OPTIMISER, run_generator
+
+__version__ = "2.0"
+SCHEMA = {"toy": {"target": motorde.Field(float, 1.0, "Where the minimum is."),
+                  "steps": motorde.Field(int, 20, "Steps of the walk.", low=2)}}
+METRICS = ("loss", "steps_taken")
+ARRAYS = {"x": "the walk", "t": "step times"}
+
+
+def resolve_algorithms(entries):
+    out = []
+    for i, e in enumerate(entries):
+        if not isinstance(e, dict) or e.get("name") != "walk":
+            raise motorde.ConfigError(f"algorithms[{i}]", e, "an entry {name: walk, variants: [...]}")
+        variants = [dict(v) for v in e.get("variants", [{"name": "s0.1", "step": 0.1}])]
+        out.append({"name": "walk", "params": {}, "variants": variants})
+    return out
+
+
+def check(cfg):
+    if cfg["toy"]["target"] > 100:
+        raise motorde.ConfigError("toy.target", cfg["toy"]["target"], "a value up to 100")
+
+
+def deterministic(cfg, algorithm):
+    return False
+
+
+def execute(cfg, algorithm, variant, seed):
+    rng = run_generator(cfg["base_seed"], seed, STREAM_OPTIMISER)
+    n = cfg["toy"]["steps"]
+    x = np.cumsum(rng.standard_normal(n) * variant["step"])
+    loss = float(np.min((x - cfg["toy"]["target"]) ** 2))
+    return {"loss": loss, "steps_taken": n}, {"x": x, "t": np.arange(n) * 0.1}
+
+
+motorde.register_family("toy", __import__(__name__))
+'''
+
+
+def test_a_plugin_family_through_every_command(tmp_path):
+    """validate, options, list, run (--jobs 2), stats (the generic report), compare, plot, show and
+    doctor, each with the family's plugin named by --plugin; validate without it is one line."""
+    plugin = tmp_path / "pl_toyfam.py"
+    plugin.write_text(TOY_FAMILY)
+    raw = {"experiment": "toyexp", "family": "toy", "seeds": 3, "toy": {"target": 0.5, "steps": 30},
+           "algorithms": [{"name": "walk", "variants": [{"name": "small", "step": 0.05},
+                                                        {"name": "large", "step": 0.5}]}]}
+    cfg = write_config(tmp_path / "toy.yaml", raw)
+    without = run_cli("validate", cfg)
+    assert without.returncode == 2 and len(without.stderr.strip().splitlines()) == 1
+    assert "family" in without.stderr and "'toy'" in without.stderr
+    bad = write_config(tmp_path / "bad.yaml", {**raw, "toy": {"target": 500.0}})
+    refused = run_cli("validate", bad, "--plugin", plugin)
+    assert refused.returncode == 2 and "toy.target" in refused.stderr and "Traceback" not in refused.stderr
+    assert run_cli("validate", cfg, "--plugin", plugin).returncode == 0
+    options = run_cli("options", "toy", "--plugin", plugin)
+    assert options.returncode == 0 and "toy.target" in options.stdout and "Where the minimum is." in options.stdout
+    families = run_cli("list", "families", "--plugin", plugin)
+    assert "toy" in families.stdout and "pl_toyfam" in families.stdout
+
+    out = tmp_path / "res"
+    ran = run_cli("run", cfg, "--plugin", plugin, "--out", out, "--jobs", "2", "--quiet")
+    assert ran.returncode == 0, ran.stderr
+    runs = read_runs(out / "toyexp" / "runs.csv")
+    assert len(runs) == 6 and set(runs["plugins"]) == {"pl_toyfam=2.0"}
+
+    # the report needs no plugin: its summary, every metric, data quality and the arrays' figure
+    stats = run_cli("stats", out, "--out", tmp_path / "report")
+    assert stats.returncode == 0, stats.stderr
+    report = (tmp_path / "report" / "REPORT.md").read_text()
+    assert "toyexp: per-run loss per algorithm and variant" in report and "## Data quality" in report
+    summary = pd.read_csv(tmp_path / "report" / "tables" / "user_toyexp.csv").set_index("variant")
+    for v in ("small", "large"):
+        assert summary.loc[v, "median"] == pytest.approx(runs[runs["variant"] == v]["loss"].median(), rel=1e-12)
+    metrics = pd.read_csv(tmp_path / "report" / "tables" / "generic_toyexp_metrics.csv")
+    assert {"loss median", "steps_taken median"} <= set(metrics.columns)
+    assert (tmp_path / "report" / "figures" / "toyexp_arrays.png").is_file()
+
+    cmp = run_cli("compare", out, "--metric", "loss")
+    assert cmp.returncode == 0 and "walk:small vs walk:large" in cmp.stdout, cmp.stdout + cmp.stderr
+    plot = run_cli("plot", out, "--experiment", "toyexp", "--variant", "small", "--seed", "2",
+                   "--out", tmp_path / "plots")
+    assert plot.returncode == 0 and [p.name.rsplit("_", 1)[-1] for p in (tmp_path / "plots").glob("*.png")] == ["x.png"]
+    rid = runs[(runs["variant"] == "large") & (runs["seed"] == 0)]["run_id"].iloc[0] if "run_id" in runs else None
+    listed = run_cli("list", "runs", out, "--format", "json")
+    rid = rid or next(r["run_id"] for r in json.loads(listed.stdout) if r["variant"] == "large" and r["seed"] == 0)
+    shown = run_cli("show", rid, out)
+    assert shown.returncode == 0 and "plugins              pl_toyfam=2.0" in shown.stdout.split("provenance:")[1]
+    doctor = run_cli("doctor", out, "--plugin", plugin)
+    assert doctor.returncode == 0 and "not usable" not in doctor.stdout, doctor.stdout

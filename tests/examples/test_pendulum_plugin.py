@@ -95,6 +95,12 @@ def test_stats_reports_the_pendulum(results, installed, tmp_path):
     assert summary.set_index("variant").loc["rand/1/bin", "median"] == pytest.approx(med, rel=1e-12)
     quality = pd.read_csv(tmp_path / "tables" / "data_quality.csv")
     assert set(quality["experiment"]) == {"pendulum"} and quality["runs"].sum() == RUNS
+    # the plugin's own report section, with its table
+    assert "## Pendulum parameter tracking" in report
+    tracking = pd.read_csv(tmp_path / "tables" / "pendulum_tracking.csv")
+    assert len(tracking) == 5 and (tracking.filter(like="error") >= 0).all().all()
+    oracle = tracking.set_index("variant").loc["oracle"]
+    assert oracle["|a1 error|"] == 0 and oracle["|a3 error|"] == 0  # the oracle applies the true values
     # the per-run arrays the family stores, drawn for one run of each variant, shown in both documents
     assert (tmp_path / "figures" / "pendulum_arrays.png").is_file()
     assert "figures/pendulum_arrays.png" in report and "pendulum_arrays" in html

@@ -12,8 +12,11 @@ p = (a1, a2, a3) on-line and cancels the dynamics it believes in (feedback linea
 
 The true plant drifts: the friction grows by 10 % per second and at t = 2 s a load is picked
 up (a3 drops by 30 %); a torque pulse pushes it between 3 and 3.2 s. The Jacobians in x and p
-are derived from the sympy model by ``motorde.problems.online_window.from_sympy``, which also
-generates the compiled functions of the fast path; the law's compiled twin is written here.
+are derived from the sympy model by ``motorde.from_sympy``, which also generates the compiled
+functions of the fast path; the law's compiled twin is written here.
+
+The plugin also adds a report section, ``pendulum_tracking``: how far each variant's applied
+estimate stayed from the true (a1, a2, a3), per parameter.
 """
 from __future__ import annotations
 
@@ -66,5 +69,37 @@ def law_jit(t, x, r, p, g):
     return (-p[0] * math.sin(x[0]) + p[1] * x[1] + g[0] * (r - x[0]) - g[1] * x[1]) / p[2]
 
 
+def tracking_section(experiments, figures):
+    """Per pendulum experiment, algorithm and variant: the median over the runs of the mean
+    |p_applied - p_true| of each parameter, from the first full window on (the estimate is 0
+    before it)."""
+    import pandas as pd
+
+    rows = []
+    for name, exp in experiments.items():
+        if exp.family != "online" or (exp.config.get("plant") or {}).get("name") != "pendulum":
+            continue
+        dw = float((exp.config.get("window") or {}).get("dw", 0.0))
+        for (alg, var), runs in exp.runs.groupby(["algorithm", "variant"], sort=False):
+            errs = []
+            for _, row in runs.iterrows():
+                arr = exp.load_arrays(row)
+                if arr is not None:
+                    after = np.asarray(arr["t"]) > dw
+                    errs.append(np.abs(arr["p_applied"][after] - arr["p_true"][after]).mean(axis=0))
+            if errs:
+                med = np.median(np.vstack(errs), axis=0)
+                rows.append({"experiment": name, "algorithm": alg, "variant": var, "runs": len(errs),
+                             **{f"|{p} error|": v for p, v in zip(("a1", "a2", "a3"), med)}})
+    if not rows:
+        return None
+    table = motorde.Table("pendulum_tracking", "Pendulum: the estimate's distance from the true parameters",
+                          pd.DataFrame(rows), ["Median over the runs of the mean |p_applied - p_true| after the "
+                                               "first window, per parameter (a1 = g/l, a2 = b/(m l^2), "
+                                               "a3 = 1/(m l^2))."])
+    return motorde.Section("Pendulum parameter tracking", ["Added by the pendulum_plugin example."], [table])
+
+
 motorde.register_plant("pendulum", PLANT)
 motorde.register_controller("pendulum_fl", law, gains={"kp": 100.0, "kd": 20.0}, jit=law_jit)
+motorde.register_section("pendulum_tracking", tracking_section)
