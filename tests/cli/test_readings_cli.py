@@ -35,3 +35,20 @@ def test_validate_accepts_the_study_and_names_a_bad_one(tmp_path):
     path.write_text(yaml.safe_dump(raw))
     proc = run_cli("validate", path)
     assert proc.returncode == 2 and "followup.factors" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_plugin_optimiser_in_a_study_experiment_needs_the_plugin(tmp_path):
+    """`--plugin` reaches the study's experiments: their algorithms may be a plugin's."""
+    study = tiny_study(tmp_path)
+    raw = yaml.safe_load((tmp_path / "exp1.yaml").read_text())
+    raw["algorithms"].append({"name": "gauss_search", "params": {"sigma": 0.1}})
+    (tmp_path / "exp1.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
+    without = run_cli("readings", study, "--plan")
+    assert without.returncode == 2 and len(without.stderr.strip().splitlines()) == 1
+    assert "exp1: algorithms[3].name: 'gauss_search' is not valid" in without.stderr
+    plugin = Path(__file__).resolve().parents[2] / "examples" / "my_optimiser.py"
+    plan = run_cli("readings", study, "--plan", "--plugin", plugin)
+    assert plan.returncode == 0, plan.stderr
+    # exp1's screening: 24 runs of its own algorithms (as in every tiny study), and gauss_search's
+    # 2 seeds in each of the 4 design rows
+    assert "screening: 72 runs (exp1 32, exp2 16, exp3 16, exp4 8)" in plan.stdout + plan.stderr
