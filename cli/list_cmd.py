@@ -149,7 +149,7 @@ def list_(
             recs = _variants(target)
         elif what in ("families", "plants", "controllers"):
             if target is not None:
-                raise UserError(f"TARGET: {what} takes none, got {str(target)!r}")
+                raise UserError(f"TARGET: {str(target)!r} is not valid; allowed: none (list {what} takes no TARGET)")
             recs = {"families": _families, "plants": _plants, "controllers": _controllers}[what]()
         else:
             from motorde.analysis.run_lookup import list_runs

@@ -49,6 +49,10 @@ def plot(
             exps = load_results(Path(results), [])
             names = resolve_experiments(exps, experiment, where=str(results))
             members = [exps[n] for n in names]
+            for e in members:
+                if not runplots.has_error_signal(e):
+                    raise UserError(f"--experiment {experiment}: family {e.family} stores no tracking error e(t) to "
+                                    "draw across runs; allowed: one run's arrays (--variant V --seed S, or --run RUN_ID)")
             present = sorted({v for e in members for a, v in e.configured()} | {a for e in members for a, _ in e.configured()})
             for v in variant or []:
                 if v not in present:

@@ -35,6 +35,21 @@ def error(arr: dict, w_ref: float) -> np.ndarray:
     return np.abs(w_ref - np.asarray(arr["x"], float)[:, 1])
 
 
+def has_error_signal(exp) -> bool:
+    """Whether the runs of ``exp`` give |e(t)|: the DC motor's (w_r - x2), or a stored ``e`` (the
+    generic on-line family's r - x_out); another family's arrays need not hold a tracking error."""
+    return exp.family == "dc_motor" or "e" in getattr(_family_module(exp.family), "ARRAYS", {})
+
+
+def _family_module(name: str):
+    from motorde.families import get_family
+
+    try:
+        return get_family(name)
+    except Exception:  # noqa: BLE001 - a plugin family not registered here
+        return None
+
+
 def front_at(arr: dict, t: float) -> tuple[float, np.ndarray]:
     """(window time, (n, 2) front J1, J2) of the last window whose time (``window_t``: the step the
     window ends at, when its solution is chosen) is at or before ``t``."""

@@ -27,7 +27,7 @@ def _at_root(monkeypatch):
 
 
 def test_list_what_by_and_families():
-    assert complete("motorde list ") == ["configs", "algorithms", "variants", "runs"]
+    assert complete("motorde list ") == ["configs", "algorithms", "variants", "runs", "families", "plants", "controllers"]
     assert complete("motorde list ru") == ["runs"]
     assert complete(f"motorde compare {RESULTS} --by ") == ["auto", "experiment", "variant", "point"]
     assert complete("motorde options c") == ["cvt"]

@@ -64,3 +64,24 @@ def test_did_you_mean_and_show_suggests_only_close_ids():
     assert near.exit_code == 2 and "did you mean exp2/mde__" in near.stderr
     far = CliRunner().invoke(app, ["show", "zzz", str(RESULTS)])
     assert far.exit_code == 2 and "did you mean" not in far.stderr and "goal_attainment" not in far.stderr
+
+
+def test_list_families_plants_and_controllers_say_who_registered_them():
+    from motorde.problems import online_window as ow
+    from tests.problems.test_online_window import law, law_jit, oscillator
+
+    fams = {r["family"]: r for r in _json("list", "families")}
+    assert {"dc_motor", "cvt", "benchmarks", "online"} <= set(fams)
+    assert fams["online"]["registered by"] == "motorde" and fams["online"]["module"] == "motorde.families.online.family"
+    ow.register_plant("ls_osc", oscillator(state_names=("pos", "vel")))
+    ow.register_controller("ls_law", law, gains={"k": 3.0}, jit=law_jit)
+    try:
+        plants = {r["plant"]: r for r in _json("list", "plants")}
+        assert plants["ls_osc"] == {"plant": "ls_osc", "states": "pos, vel", "parameters": "3", "fast path": True,
+                                    "registered by": "__main__"}
+        ctls = {r["controller"]: r for r in _json("list", "controllers")}
+        assert ctls["ls_law"]["gains"] == "k=3" and ctls["ls_law"]["fast path"] is True
+    finally:
+        del ow.PLANTS["ls_osc"], ow.CONTROLLERS["ls_law"]
+    bad = CliRunner().invoke(app, ["list", "plants", "x"])
+    assert bad.exit_code == 2 and "TARGET: 'x' is not valid; allowed: none (list plants takes no TARGET)" in bad.output

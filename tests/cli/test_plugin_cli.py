@@ -127,9 +127,11 @@ def test_a_plugin_family_through_every_command(tmp_path):
     plot = run_cli("plot", out, "--experiment", "toyexp", "--variant", "small", "--seed", "2",
                    "--out", tmp_path / "plots")
     assert plot.returncode == 0 and [p.name.rsplit("_", 1)[-1] for p in (tmp_path / "plots").glob("*.png")] == ["x.png"]
-    rid = runs[(runs["variant"] == "large") & (runs["seed"] == 0)]["run_id"].iloc[0] if "run_id" in runs else None
+    band = run_cli("plot", out, "--experiment", "toyexp")  # |e(t)| across runs: this family stores no e
+    assert band.returncode == 2 and "Traceback" not in band.stderr and len(band.stderr.strip().splitlines()) == 1
+    assert "family toy stores no tracking error e(t)" in band.stderr
     listed = run_cli("list", "runs", out, "--format", "json")
-    rid = rid or next(r["run_id"] for r in json.loads(listed.stdout) if r["variant"] == "large" and r["seed"] == 0)
+    rid = next(r["run_id"] for r in json.loads(listed.stdout) if r["variant"] == "large" and r["seed"] == 0)
     shown = run_cli("show", rid, out)
     assert shown.returncode == 0 and "plugins              pl_toyfam=2.0" in shown.stdout.split("provenance:")[1]
     doctor = run_cli("doctor", out, "--plugin", plugin)
