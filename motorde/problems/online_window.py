@@ -192,8 +192,15 @@ def simulate(plant: Plant, P: np.ndarray, t0: float, x_start: np.ndarray, u: np.
             xb[:, k + 1] = x + dt * plant.rhs(t, x, uk, P)
             A = plant.jac_x(t, x, uk, P)                       # (N, n_x, n_x)
             B = plant.jac_p(t, x, uk, P)                       # (N, n_x, n_p)
-            # s^i' = A s^i + B[:, :, i]; S holds s^i as rows: S' = S A^T + B^T
-            S[:, k + 1] = s + dt * (np.einsum("nij,nkj->nik", s, A) + B.transpose(0, 2, 1))
+            # s^i' = A s^i + B[:, :, i]; S holds s^i as rows: S' = S A^T + B^T, summed over the
+            # states m in order. An entry of A that is exactly 0 adds nothing, also against an
+            # infinite s (0 * inf would be NaN): the sums are then those of a model written out
+            # term by term, such as the DC motor's (dc_window.simulate_window), to the bit.
+            AS = np.zeros_like(s)
+            for m in range(plant.n_x):
+                a = A[:, None, :, m]                           # (N, 1, n_x): d f_j / d x_m
+                AS += np.where(a != 0.0, a * s[:, :, m:m + 1], 0.0)
+            S[:, k + 1] = s + dt * (AS + B.transpose(0, 2, 1))
     return xb, S
 
 
@@ -327,3 +334,63 @@ def _sympy_jit(args, states, params, u, tsym, f, jx, jp):
         exec(source(fname, entries), ns)  # noqa: S102 - code printed from the user's own expressions
         made.append(njit(cache=False, error_model="numpy")(ns[fname]))
     return tuple(made)
+
+
+# --- the DC motor as an instance --------------------------------------------------------------------
+#
+# The paper's motor as a plant and controller of this family: the same functions as the DC-motor
+# family's numpy reference (plants.dc_motor.rhs, controllers.inverse_dynamics), so that a run of
+# ``family: online`` with ``plant.name: dc_motor`` and ``controller.name: dc_inverse_dynamics``
+# gives the DC-motor family's numpy run to the bit, for the paper's default readings
+# (tests/families/online/test_loop.py).
+
+def _dc_jac_x(t, x, u, p):
+    """d f / d x of DC eq. 1 (N, 3, 3): the coefficients of DC eqs. 7-12's s terms."""
+    J = np.zeros((x.shape[0], 3, 3))
+    J[:, 0, 1] = 1.0
+    J[:, 1, 1], J[:, 1, 2] = -p[:, 0], p[:, 1]
+    J[:, 2, 1], J[:, 2, 2] = -p[:, 2], -p[:, 3]
+    return J
+
+
+def _dc_jac_p(t, x, u, p):
+    """d f / d p of DC eq. 1 (N, 3, 6): the forcing terms of DC eqs. 7-12."""
+    J = np.zeros((x.shape[0], 3, 6))
+    J[:, 1, 0], J[:, 1, 1], J[:, 1, 5] = -x[:, 1], x[:, 2], -1.0
+    J[:, 2, 2], J[:, 2, 3], J[:, 2, 4] = -x[:, 1], -x[:, 2], u
+    return J
+
+
+def dc_motor_plant(drift: float | None = None, load: float | None = None,
+                   load_window: tuple[float, float] = (1.0, 2.0)) -> Plant:
+    """The DC motor (DC eq. 1, x = [q, dq, i], p = p1..p6) with the true drift and load of Table 1
+    (defaults: the paper's), the nominal p of Table 1 and x(0) = 0; the output is the speed x2."""
+    from motorde.plants import dc_motor as dc
+
+    drift = dc.DRIFT if drift is None else drift
+    load = dc.TAU_LOAD if load is None else load
+    return Plant(3, 6, dc.rhs, _dc_jac_x, _dc_jac_p,
+                 lambda t: dc.true_parameters(t, drift, load, tuple(load_window)),
+                 tuple(float(v) for v in dc.nominal_parameters()), (0.0, 0.0, 0.0), output=1,
+                 state_names=("q", "dq", "i"), param_names=("p1", "p2", "p3", "p4", "p5", "p6"))
+
+
+def dc_inverse_dynamics(t, x, r, P, gains):
+    """DC eq. 2 with the model's acceleration estimate (reading note 2's default) and reference r = w_r;
+    gains kp, kd and p1p6_sign (-1: derived from DC eq. 1, +1: as printed)."""
+    from motorde.controllers.inverse_dynamics import ACCELERATION_ESTIMATES, acceleration_estimate, control
+
+    acc = acceleration_estimate(ACCELERATION_ESTIMATES.model, x, P, x2_prev=np.nan, dt=np.nan, p_true=None)
+    return control(x, P, acc, kp=gains["kp"], kd=gains["kd"], w_ref=r, p1p6_sign=gains["p1p6_sign"])
+
+
+def _register_dc_motor() -> None:
+    from motorde.controllers.inverse_dynamics import KD, KP, P1P6_SIGNS
+
+    PLANTS.register("dc_motor", dc_motor_plant(), builtin=True)
+    CONTROLLERS.register("dc_inverse_dynamics",
+                         Controller(dc_inverse_dynamics, {"kp": KP, "kd": KD, "p1p6_sign": P1P6_SIGNS["derived"]}),
+                         builtin=True)
+
+
+_register_dc_motor()

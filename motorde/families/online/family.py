@@ -6,6 +6,9 @@ machinery: the moving window and its J1/J2/g1-g4, the induced initial population
 memory around MDE-IIP-NDSM with every option of ``optimiser:``, ``memory:``, ``decision:`` and
 ``filter:`` (the DC motor's own schema sections), NSGA-II, PSO and any registered optimiser, the
 oracle and nominal baselines, the seeding and the row and arrays of a DC-motor run.
+
+The DC motor is one instance (plant ``dc_motor``, controller ``dc_inverse_dynamics``, registered
+by ``problems.online_window``): its runs here are the DC-motor family's numpy runs to the bit.
 """
 from __future__ import annotations
 

@@ -80,7 +80,7 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
     t = np.arange(n + 1) * dt
     r = reference(t, cfg["reference"])
     p_true = np.asarray(plant.p_true(t), float)
-    push = np.zeros((n + 1, nx)) if plant.disturbance is None else np.asarray(plant.disturbance(t), float)
+    push = None if plant.disturbance is None else np.asarray(plant.disturbance(t), float)
 
     x, y = np.full((n + 1, nx), np.nan), np.full((n + 1, nx), np.nan)
     u = np.full(n + 1, np.nan)
@@ -102,7 +102,8 @@ def closed_loop(cfg: dict, algorithm: str, variant: dict | None, seed: int, base
         u_k = np.clip(u[k], u_lo, u_hi) if pl["clip_u"] else u[k]
         with np.errstate(all="ignore"):  # the user's functions: a bad candidate is infeasible, not an error
             dx = plant.rhs(t[k], x[k][None], np.array([u_k]), p_true[k][None])[0]
-            x[k + 1] = x[k] + dt * (dx + push[k])
+            # without a disturbance no 0 is added: x + dt f, the DC motor's euler_step to the bit
+            x[k + 1] = x[k] + dt * (dx if push is None else dx + push[k])
         y[k + 1] = x[k + 1] + noise * noise_rng.standard_normal(nx)
         if not (np.isfinite(x[k + 1]).all() and abs(r[k + 1] - x[k + 1, plant.output]) <= cfg["metrics"]["diverge_abs_error"]):
             diverged = True
