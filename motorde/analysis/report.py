@@ -288,9 +288,8 @@ def _prune(top: Path, folder: Path) -> None:
 def _build(results_dir: Path, out_dir: Path, everything: dict[str, Experiment], warnings: list[str], n_boot: int,
            figures: bool, cache: ArrayCache, study_from: tuple[Path, Path, Path] | None = None) -> ReportResult:
     from motorde.analysis import claims as claims_mod
-    from motorde.analysis.html_report import write_html
-
     from motorde.analysis import generic
+    from motorde.analysis.html_report import write_html
 
     dc = {k: v for k, v in everything.items() if v.family == "dc_motor"}
     # experiments of a family without paper sections (family: online, a plugin's): the generic report
@@ -459,9 +458,10 @@ def _document(results_dir, out_dir, experiments, dq, perf, wil, pcheck, own_anal
     if not len(claims_table.frame):
         summary.append("- No claim of either paper is tested by these results (no experiment matches a shipped "
                        "paper config).")
-    for line in (fidelity_headline(summaries, dc_claims) if paper else "", quality_headline(dq, "DC-motor runs" if all(e.family == "dc_motor" for e in experiments.values()
-                                                if e.family == "dc_motor" or is_generic(e)) else "runs")
-                  if has_dc else ""):
+    # the runs data quality counts: the DC motor's alone keep the words of the committed report
+    counted = "DC-motor runs" if not any(is_generic(e) for e in experiments.values()) else "runs"
+    for line in (fidelity_headline(summaries, dc_claims) if paper else "",
+                 quality_headline(dq, counted) if has_dc else ""):
         if line:
             summary.append(line)
     if cvt_tables:

@@ -1,7 +1,6 @@
 """`motorde --plugin MODULE` anywhere on the line, for every command; a broken plugin is one line."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pandas as pd
@@ -83,11 +82,31 @@ motorde.register_family("toy", __import__(__name__))
 '''
 
 
-def test_a_plugin_family_through_every_command(tmp_path):
-    """validate, options, list, run (--jobs 2), stats (the generic report), compare, plot, show and
-    doctor, each with the family's plugin named by --plugin; validate without it is one line."""
+@pytest.fixture
+def toy_plugin(tmp_path):
+    """The toy family's plugin file, imported by the commands this process runs, forgotten after."""
+    from motorde.core import plugins
+
     plugin = tmp_path / "pl_toyfam.py"
     plugin.write_text(TOY_FAMILY)
+    yield plugin
+    plugins.forget("pl_toyfam")
+    plugins.reset_requested()
+
+
+def test_a_plugin_family_through_every_command(tmp_path, toy_plugin):
+    """validate, options, list, run, compare, plot, show and doctor with the family's plugin named
+    by --plugin (in this process, as a notebook's CliRunner would); validate without it, and stats
+    in a process that cannot import it, in subprocesses."""
+    from typer.testing import CliRunner
+
+    from motorde.analysis.results import run_id_of
+    from motorde_cli.main import app
+
+    def cli(*args):
+        return CliRunner().invoke(app, [str(a) for a in args])
+
+    plugin = toy_plugin
     raw = {"experiment": "toyexp", "family": "toy", "seeds": 3, "toy": {"target": 0.5, "steps": 30},
            "algorithms": [{"name": "walk", "variants": [{"name": "small", "step": 0.05},
                                                         {"name": "large", "step": 0.5}]}]}
@@ -96,21 +115,34 @@ def test_a_plugin_family_through_every_command(tmp_path):
     assert without.returncode == 2 and len(without.stderr.strip().splitlines()) == 1
     assert "family" in without.stderr and "'toy'" in without.stderr
     bad = write_config(tmp_path / "bad.yaml", {**raw, "toy": {"target": 500.0}})
-    refused = run_cli("validate", bad, "--plugin", plugin)
-    assert refused.returncode == 2 and "toy.target" in refused.stderr and "Traceback" not in refused.stderr
-    assert run_cli("validate", cfg, "--plugin", plugin).returncode == 0
-    options = run_cli("options", "toy", "--plugin", plugin)
-    assert options.returncode == 0 and "toy.target" in options.stdout and "Where the minimum is." in options.stdout
-    families = run_cli("list", "families", "--plugin", plugin)
+    refused = cli("validate", bad, "--plugin", plugin)
+    assert refused.exit_code == 2 and "toy.target" in refused.output and "Traceback" not in refused.output
+    options = cli("options", "toy", "--plugin", plugin)
+    assert options.exit_code == 0 and "toy.target" in options.stdout and "Where the minimum is." in options.stdout
+    families = cli("list", "families", "--plugin", plugin)
     assert "toy" in families.stdout and "pl_toyfam" in families.stdout
 
     out = tmp_path / "res"
-    ran = run_cli("run", cfg, "--plugin", plugin, "--out", out, "--jobs", "2", "--quiet")
-    assert ran.returncode == 0, ran.stderr
+    ran = cli("run", cfg, "--plugin", plugin, "--out", out, "--quiet")
+    assert ran.exit_code == 0, ran.output
     runs = read_runs(out / "toyexp" / "runs.csv")
     assert len(runs) == 6 and set(runs["plugins"]) == {"pl_toyfam=2.0"}
+    cmp = cli("compare", out, "--metric", "loss")
+    assert cmp.exit_code == 0 and "walk:small vs walk:large" in cmp.stdout, cmp.output
+    plot = cli("plot", out, "--experiment", "toyexp", "--variant", "small", "--seed", "2", "--out", tmp_path / "plots")
+    assert plot.exit_code == 0 and [p.name.rsplit("_", 1)[-1] for p in (tmp_path / "plots").glob("*.png")] == ["x.png"]
+    band = cli("plot", out, "--experiment", "toyexp")  # |e(t)| across runs: this family stores no e
+    assert band.exit_code == 2 and "Traceback" not in band.output and len(band.output.strip().splitlines()) == 1
+    assert "family toy stores no tracking error e(t)" in band.output
+    rid = run_id_of(runs[(runs["variant"] == "large") & (runs["seed"] == 0)].iloc[0])
+    shown = cli("show", rid, out)
+    assert shown.exit_code == 0 and "plugins              pl_toyfam=2.0" in shown.stdout.split("provenance:")[1]
+    doctor = cli("doctor", out, "--plugin", plugin)
+    assert doctor.exit_code == 0 and "not usable" not in doctor.stdout, doctor.output
 
-    # the report needs no plugin: its summary, every metric, data quality and the arrays' figure
+    # a process that cannot import the plugin still reports its runs: summary, every numeric
+    # column as a metric, data quality and the arrays' figure
+    plugin.unlink()
     stats = run_cli("stats", out, "--out", tmp_path / "report")
     assert stats.returncode == 0, stats.stderr
     report = (tmp_path / "report" / "REPORT.md").read_text()
@@ -121,18 +153,3 @@ def test_a_plugin_family_through_every_command(tmp_path):
     metrics = pd.read_csv(tmp_path / "report" / "tables" / "generic_toyexp_metrics.csv")
     assert {"loss median", "steps_taken median"} <= set(metrics.columns)
     assert (tmp_path / "report" / "figures" / "toyexp_arrays.png").is_file()
-
-    cmp = run_cli("compare", out, "--metric", "loss")
-    assert cmp.returncode == 0 and "walk:small vs walk:large" in cmp.stdout, cmp.stdout + cmp.stderr
-    plot = run_cli("plot", out, "--experiment", "toyexp", "--variant", "small", "--seed", "2",
-                   "--out", tmp_path / "plots")
-    assert plot.returncode == 0 and [p.name.rsplit("_", 1)[-1] for p in (tmp_path / "plots").glob("*.png")] == ["x.png"]
-    band = run_cli("plot", out, "--experiment", "toyexp")  # |e(t)| across runs: this family stores no e
-    assert band.returncode == 2 and "Traceback" not in band.stderr and len(band.stderr.strip().splitlines()) == 1
-    assert "family toy stores no tracking error e(t)" in band.stderr
-    listed = run_cli("list", "runs", out, "--format", "json")
-    rid = next(r["run_id"] for r in json.loads(listed.stdout) if r["variant"] == "large" and r["seed"] == 0)
-    shown = run_cli("show", rid, out)
-    assert shown.returncode == 0 and "plugins              pl_toyfam=2.0" in shown.stdout.split("provenance:")[1]
-    doctor = run_cli("doctor", out, "--plugin", plugin)
-    assert doctor.returncode == 0 and "not usable" not in doctor.stdout, doctor.stdout

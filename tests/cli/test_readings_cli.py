@@ -39,16 +39,25 @@ def test_validate_accepts_the_study_and_names_a_bad_one(tmp_path):
 
 def test_a_plugin_optimiser_in_a_study_experiment_needs_the_plugin(tmp_path):
     """`--plugin` reaches the study's experiments: their algorithms may be a plugin's."""
+    from typer.testing import CliRunner
+
+    from motorde.core import plugins
+    from motorde_cli.main import app
+
     study = tiny_study(tmp_path)
     raw = yaml.safe_load((tmp_path / "exp1.yaml").read_text())
     raw["algorithms"].append({"name": "gauss_search", "params": {"sigma": 0.1}})
     (tmp_path / "exp1.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
-    without = run_cli("readings", study, "--plan")
-    assert without.returncode == 2 and len(without.stderr.strip().splitlines()) == 1
-    assert "exp1: algorithms[3].name: 'gauss_search' is not valid" in without.stderr
+    without = CliRunner().invoke(app, ["readings", str(study), "--plan"])
+    assert without.exit_code == 2 and len(without.output.strip().splitlines()) == 1
+    assert "exp1: algorithms[3].name: 'gauss_search' is not valid" in without.output
     plugin = Path(__file__).resolve().parents[2] / "examples" / "my_optimiser.py"
-    plan = run_cli("readings", study, "--plan", "--plugin", plugin)
-    assert plan.returncode == 0, plan.stderr
+    try:
+        plan = CliRunner().invoke(app, ["readings", str(study), "--plan", "--plugin", str(plugin)])
+    finally:
+        plugins.forget("my_optimiser")
+        plugins.reset_requested()
+    assert plan.exit_code == 0, plan.output
     # exp1's screening: 24 runs of its own algorithms (as in every tiny study), and gauss_search's
     # 2 seeds in each of the 4 design rows
-    assert "screening: 72 runs (exp1 32, exp2 16, exp3 16, exp4 8)" in plan.stdout + plan.stderr
+    assert "screening: 72 runs (exp1 32, exp2 16, exp3 16, exp4 8)" in plan.output

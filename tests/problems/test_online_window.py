@@ -3,6 +3,7 @@ at registration, the sensitivities as exact derivatives of the Euler model, the 
 evaluation against the numpy one, and from_sympy's derived Jacobians."""
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -129,13 +130,19 @@ def test_the_sensitivities_are_the_derivatives_of_the_euler_model():
     assert np.abs(S[:, -1]).max() > 1e-4  # and they do move
 
 
+@functools.cache
+def compiled_kernel():
+    """kernels.online's loop around the oscillator's jit functions, compiled once for the module."""
+    from motorde.kernels.online import make_window_evaluator
+
+    return make_window_evaluator(rhs_jit, jac_x_jit, jac_p_jit, law_jit, 2, 3)
+
+
 @pytest.mark.parametrize("filtered", [False, True])
 def test_the_compiled_window_matches_numpy(filtered):
     """kernels.online's loop around the jit functions gives numpy's J and G up to the order of sums."""
-    from motorde.kernels.online import make_window_evaluator
-
     plant = oscillator()
-    kernel = make_window_evaluator(rhs_jit, jac_x_jit, jac_p_jit, law_jit, 2, 3)
+    kernel = compiled_kernel()
 
     def compiled(pr, X):
         c = pr.ctl
