@@ -29,8 +29,25 @@ RUN_KEYS = ("t", "x", "u", "p_true", "p_applied", "window_t", "window_J1", "wind
 
 
 def error(arr: dict, w_ref: float) -> np.ndarray:
-    """|e(t)| = |w_r - x2(t)|, (T,)."""
+    """|e(t)| = |w_r - x2(t)|, (T,); a run of another plant stores its error r - x_out as ``e``."""
+    if "e" in arr:
+        return np.abs(np.asarray(arr["e"], float))
     return np.abs(w_ref - np.asarray(arr["x"], float)[:, 1])
+
+
+def has_error_signal(exp) -> bool:
+    """Whether the runs of ``exp`` give |e(t)|: the DC motor's (w_r - x2), or a stored ``e`` (the
+    generic on-line family's r - x_out); another family's arrays need not hold a tracking error."""
+    return exp.family == "dc_motor" or "e" in getattr(_family_module(exp.family), "ARRAYS", {})
+
+
+def _family_module(name: str):
+    from motorde.families import get_family
+
+    try:
+        return get_family(name)
+    except Exception:  # noqa: BLE001 - a plugin family not registered here
+        return None
 
 
 def front_at(arr: dict, t: float) -> tuple[float, np.ndarray]:
@@ -231,9 +248,11 @@ def make_sweep_error_band(base: str, members: list, variants: list[str] | None =
 def plot_run(run, out: Path, t: float | None = None) -> list[Path]:
     """Every per-run figure of ``run`` (a run_lookup.FoundRun) into ``out``; PNG and PDF."""
     exp = run.experiment
-    if exp.family != "dc_motor":
-        raise UserError(f"--run: {run.run_id} is a {exp.family} run; plot draws DC-motor runs")
     arr = run.arrays()
+    if exp.family != "dc_motor":
+        if arr is None:
+            raise UserError(f"--run: {exp.name}/{run.run_id}: per-run arrays not found ({exp.dir}/runs/{run.run_id}.npz)")
+        return plot_arrays(arr, Path(out), run.run_id, f"{exp.name} {run.row['variant']} seed {int(run.row['seed'])}")
     if arr is None:
         raise UserError(f"--run: {exp.name}/{run.run_id}: per-run arrays not found ({exp.dir}/runs/{run.run_id}.npz); "
                         "only runs.csv is kept in git, re-run the config to recreate them")
@@ -257,3 +276,35 @@ def plot_run(run, out: Path, t: float | None = None) -> list[Path]:
     for name, fig in figs:
         paths += save(fig, out, f"{run.run_id}_{name}")
     return paths
+
+
+def plot_arrays(arr: dict, out: Path, stem: str, title: str) -> list[Path]:
+    """One figure per stored array of a run of any family: a 1-D array as a line, a 2-D array as one
+    line per column, against ``t`` when the run stores a time axis of that length (else the sample
+    index). Scalars and arrays of more dimensions are listed in the figure of the scalars' values."""
+    t = np.asarray(arr["t"], float) if "t" in arr and np.ndim(arr["t"]) == 1 else None
+    paths: list[Path] = []
+    for key in sorted(arr):
+        a = np.asarray(arr[key])
+        if key == "t" or a.dtype.kind not in "biuf" or a.ndim not in (1, 2) or a.shape[0] < 2:
+            continue
+        a = a.astype(float)
+        x = t if t is not None and len(t) == a.shape[0] else np.arange(a.shape[0])
+        fig, ax = plt.subplots(figsize=(6.4, 3.2))
+        cols = a[:, None] if a.ndim == 1 else a
+        for j in range(cols.shape[1]):
+            ax.plot(x, cols[:, j], lw=0.9, label=f"{key}[{j}]" if cols.shape[1] > 1 else key)
+        ax.set_xlabel("t [s]" if x is t else "sample")
+        ax.set_ylabel(key)
+        ax.set_title(f"{title}: {key}", fontsize=9)
+        if 1 < cols.shape[1] <= 12:
+            ax.legend(fontsize=7, ncol=min(4, cols.shape[1]), frameon=False)
+        fig.tight_layout()
+        paths += save(fig, out, f"{stem}_{_file_safe(key)}")
+    if not paths:
+        raise UserError(f"--run: {stem}: no array of one or two dimensions to draw (keys: {', '.join(sorted(arr))})")
+    return paths
+
+
+def _file_safe(key: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_." else "-" for ch in key)

@@ -58,6 +58,7 @@ def load_with_base(path: str | Path, _chain: tuple[Path, ...] = (), files: list[
     seen: list[Path] = list(_chain)
     while True:
         raw = load_yaml(here)  # first: it names an unreadable file (symlink loop, mode 000) in one line
+        _plugin_files_beside(raw, here)
         key = _resolved(here)
         if key in seen:
             loop = " -> ".join(p.name for p in (*seen[seen.index(key):], key))
@@ -93,6 +94,15 @@ def _resolved(path: Path) -> Path:
         return path.resolve()
     except (OSError, RuntimeError):  # a loop or an over-long name: the loader has named it already
         return path.absolute()
+
+
+def _plugin_files_beside(raw: dict, here: Path) -> None:
+    """A ``plugins:`` entry that is a relative ``.py`` path is relative to the config's folder (as
+    ``base:`` is), wherever the command runs from; module names are left as they are."""
+    listed = raw.get("plugins")
+    if isinstance(listed, list):
+        raw["plugins"] = [str(here.parent / s) if isinstance(s, str) and s.endswith(".py") and not Path(s).is_absolute()
+                          else s for s in listed]
 
 
 def reading_names(root: Path | None = None) -> list[str]:

@@ -38,7 +38,8 @@ import numpy as np
 from motorde.core.errors import UserError
 from motorde.core.loading import file_problem, is_dir, is_regular_file, load_json_file
 from motorde.core.machine import FINGERPRINT_COLUMNS
-from motorde.runner.config import EXECUTION_KEYS, RESULTS_VERSION, hashed_params, hashed_settings, stable_hash
+from motorde.runner.config import (EXECUTION_KEYS, RESULTS_VERSION, hashed_params, hashed_settings, stable_hash,
+                                   used_plugins)
 from motorde.families import get_family
 
 if TYPE_CHECKING:  # pandas (and pyarrow, which it loads) is imported where a frame is made: a run
@@ -46,7 +47,8 @@ if TYPE_CHECKING:  # pandas (and pyarrow, which it loads) is imported where a fr
 
 COMMON_COLUMNS = ["experiment", "algorithm", "variant", "seed"]
 # the machine a run computed on (core.machine.FINGERPRINT_COLUMNS) sits among the provenance
-PROVENANCE_COLUMNS = ["motorde_version", "git_commit", *FINGERPRINT_COLUMNS, "config_hash", "run_key"]
+# plugins: name=version;... of the plugins a run used (a column only when some run used one)
+PROVENANCE_COLUMNS = ["motorde_version", "git_commit", "plugins", *FINGERPRINT_COLUMNS, "config_hash", "run_key"]
 TIMING_COLUMNS = ["wall_seconds"]
 
 
@@ -67,11 +69,14 @@ class RunSpec:
 
 def run_key(cfg: dict, algorithm: dict, variant: dict, seed: int) -> str:
     settings = {k: v for k, v in hashed_settings(cfg).items()
-                if k not in EXECUTION_KEYS + ("algorithms", "experiment", "sweep")}
+                if k not in EXECUTION_KEYS + ("algorithms", "experiment", "sweep", "plugins")}
     fam = get_family(cfg.get("family", "dc_motor"))
     alg = {"name": algorithm["name"], "params": hashed_params(fam, algorithm["name"], algorithm.get("params", {}))}
-    return stable_hash({"v": RESULTS_VERSION, "settings": settings, "algorithm": alg, "variant": variant,
-                        "seed": int(seed)})
+    key = {"v": RESULTS_VERSION, "settings": settings, "algorithm": alg, "variant": variant, "seed": int(seed)}
+    used = used_plugins(cfg, algorithm, variant)
+    if used:  # only then: runs of motorde's own families and algorithms keep their keys
+        key["plugins"] = used
+    return stable_hash(key)
 
 
 def _current_umask() -> int:

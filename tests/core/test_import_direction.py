@@ -22,17 +22,18 @@ PACKAGES = {"motorde": ROOT / "motorde", "motorde_cli": ROOT / "cli"}
 # the runner, the report and the CLI reach a family through the registry ``motorde.families``
 # (its ``__init__``), which ranks low and names each built-in family's module as text.
 LAYERS = {"core": 0, "plants": 1, "controllers": 1, "problems": 2, "optimisers": 3, "families": 4, "runner": 5,
-          "analysis": 6, "family": 7, "study": 8, "cli": 9}
+          "analysis": 6, "family": 7, "study": 8, "api": 9, "cli": 9}
 FAMILIES = "motorde.families"
 KERNELS = "motorde.kernels"
 
-# The package entry point: ``motorde.run_experiment`` re-exports the runner's (a deferred import,
+# The package entry point: ``motorde.run_experiment`` re-exports the runner's, and ``motorde.run`` etc.
+# the API's (motorde/api.py, rank "api"), both deferred imports,
 # so ``import motorde`` stays light). The root package holds nothing else but ``__version__``,
 # which every layer may read, so it ranks as core apart from this one edge.
-ALLOWED = {("motorde", "motorde.runner.runner")}
+ALLOWED = {("motorde", "motorde.runner.runner"), ("motorde", "motorde.api")}
 # The registry's built-in families: ``motorde.families`` names their modules (loaded on first use),
 # the way a plugin's entry point names its module; nothing below the families imports them.
-ALLOWED |= {(FAMILIES, f"{FAMILIES}.{name}.family") for name in ("dc_motor", "cvt", "benchmarks")}
+ALLOWED |= {(FAMILIES, f"{FAMILIES}.{name}.family") for name in ("dc_motor", "cvt", "benchmarks", "online")}
 
 # Known violations still to be removed, each with its reason. The test fails while an edge listed
 # here no longer exists, so the list cannot outlive the fault it excuses.

@@ -6,7 +6,7 @@ from motorde.core.schema import algorithm_entries, resolve
 from motorde.families.dc_motor import loop as dc_motor
 from motorde.optimisers import registry
 from motorde.optimisers.de_config import resolve_de_variants
-from motorde.optimisers.de_variants import min_population
+from motorde.optimisers.de_variants import compiled, min_population
 
 SCHEMA = dc_motor.SCHEMA
 # options added after results/ was committed: left out of run keys while at their default
@@ -53,11 +53,21 @@ def resolve_algorithms(entries: list) -> list[dict]:
 
 def check(cfg: dict) -> None:
     dc_motor.check(cfg)
+    check_variants(cfg)
+
+
+def check_variants(cfg: dict, whole_run_compiled: bool = True) -> None:
+    """Each mde variant can run: NP large enough for its distinct indices, and (``whole_run_compiled``:
+    numba runs the DE itself) a compiled kernel for it when ``optimiser.engine`` is numba. Also the
+    generic on-line family's check, whose compiled engine evaluates windows only."""
     NP = cfg["optimiser"]["NP"]
     for a, entry in enumerate(cfg["algorithms"]):
         if entry["name"] != "mde":
             continue
         for j, v in enumerate(entry["variants"]):
+            if whole_run_compiled and cfg["optimiser"]["engine"] == "numba" and not compiled(v["name"]):
+                raise ConfigError("optimiser.engine", "numba", f"numpy for variant {v['name']} (a plugin's DE "
+                                  f"variant has no compiled kernel; algorithms[{a}].variants[{j}])")
             need = min_population(v["name"])
             if NP < need:
                 raise ConfigError("optimiser.NP", NP, f"at least {need} for variant {v['name']} "
