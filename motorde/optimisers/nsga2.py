@@ -67,7 +67,7 @@ class NSGA2Settings:
     constraint_handling: str = CONSTRAINT_HANDLING.constrained_domination
     violation_measure: str = "count"
     # "numba": front ranks and crowding distances from motorde.kernels.moo_kernels (the same
-    # integers and floats as the numpy code, see tests/test_exp4_engines.py)
+    # integers and floats as the numpy code, see tests/families/dc_motor/test_exp4_engines.py)
     engine: str = "numpy"
 
 
