@@ -70,8 +70,14 @@ def true_parameters(t: np.ndarray | float, drift: float = DRIFT, load: float = T
 
 
 def nominal_parameters() -> np.ndarray:
-    """p with every drift at zero and no load, shape (6,)."""
-    return true_parameters(0.0, drift=0.0, load=0.0)
+    """p with every drift at zero and no load (Table 1's nominal values), shape (6,).
+
+    The same floats as ``true_parameters(0.0, drift=0.0, load=0.0)``: a zero drift makes each
+    factor 1 + 0 * sin(.) exactly 1. Without the sines it needs no ``kernels.libm`` (numba's start,
+    ~1 s of CPU), so registering the DC plant of the generic family costs nothing."""
+    one = np.float64(1.0)
+    return to_p({"J0": J0_NOM * one, "km": KM_NOM * one, "b0": B0_NOM * one, "Ra": RA_NOM * one,
+                 "ke": KE_NOM * one, "La": LA_NOM * one, "tauL": np.float64(0.0)})
 
 
 def rhs(t: float, x: np.ndarray, u: np.ndarray | float, params: np.ndarray) -> np.ndarray:

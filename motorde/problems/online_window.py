@@ -282,8 +282,10 @@ def from_sympy(states: Sequence, params: Sequence, u: Any, f: Sequence, *, p_tru
     def vectorised(exprs, shape):
         from motorde.kernels import libm
 
-        fn = sp.lambdify(args, list(exprs), modules=[{"sin": libm.sin, "cos": libm.cos, "atan2": libm.arctan2},
-                                                     "numpy"])
+        # each libm ufunc looked up when the expression is first evaluated: building one starts
+        # numba (~1 s of CPU), which a process that only validates, lists or reports does not need
+        fn = sp.lambdify(args, list(exprs), modules=[{"sin": lambda v: libm.sin(v), "cos": lambda v: libm.cos(v),
+                                                      "atan2": lambda y, x: libm.arctan2(y, x)}, "numpy"])
 
         width = int(np.prod(shape))
 
