@@ -15,11 +15,13 @@ and its plugin, and goes on.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
-from motorde.analysis.report_doc import Section
 from motorde.core import plugins
 from motorde.core.errors import UserError
+
+if TYPE_CHECKING:  # the report's document (and pandas with it) is loaded where a report is built:
+    from motorde.analysis.report_doc import Section  # a plugin registering a section needs neither
 
 SECTIONS: plugins.Registry = plugins.Registry("section")
 
@@ -34,6 +36,8 @@ def register_section(name: str, build: Callable) -> None:
 def build_sections(experiments: dict, figures: Path, warnings: list[str]) -> list[Section]:
     """Every registered section for ``experiments``, in registration order; a section that fails
     (raises, or returns something else than Sections) is left out with a warning."""
+    from motorde.analysis.report_doc import Section
+
     plugins.load_entry_points()
     out: list[Section] = []
     for name, build in SECTIONS.items():
