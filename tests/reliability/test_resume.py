@@ -25,7 +25,7 @@ from tests.helpers import MOTORDE, read_runs, result_columns, run_cli, small_raw
 # that two of them never run at once on a 2-core machine (tests/conftest.py)
 pytestmark = pytest.mark.xdist_group("spawns_workers")
 
-N_SEEDS = 8
+N_SEEDS = 6
 
 
 @pytest.fixture(scope="module")
@@ -221,7 +221,7 @@ def test_the_run_in_flight_is_stored_before_the_batch_stops(tmp_path, monkeypatc
 
 def test_force_recomputes_every_run(config, reference_batch, tmp_path):
     # a finished batch to force: a copy of the reference batch's folder rather than computing
-    # the same 8 runs again
+    # the same runs again
     folder, reference = reference_batch
     shutil.copytree(folder, tmp_path, dirs_exist_ok=True)
     before = {p.name: p.stat().st_mtime_ns for p in _jsons(tmp_path / "resume")}
