@@ -39,19 +39,25 @@ def physical_parameters(t: np.ndarray | float, drift: float = DRIFT, load: float
                         load_window: tuple[float, float] = (1.0, 2.0)) -> dict[str, np.ndarray]:
     """Table 1: J0, km, b0, Ra, ke, La and tau_L at time(s) ``t`` (any shape). The sines are the C
     library's (``kernels.libm``), not a CPU-dispatched numpy loop (``core.portable``)."""
-    # imported here: it starts numba (~0.5 s of CPU), which a process that only plans runs or
-    # finds them all finished does not need
-    from motorde.kernels import libm
-
     t = np.asarray(t, dtype=float)
-    sin = libm.sin
+
+    def factor(w: float) -> np.ndarray:
+        """1 + drift sin(w t). Without drift it is exactly 1 (1 + 0 sin = 1), and the sines are not
+        computed: they start numba (~1 s of CPU, ``kernels.libm``), which the nominal p, a
+        process that only plans runs, and one that finds them all finished do not need."""
+        if drift == 0.0:
+            return np.ones(t.shape)
+        from motorde.kernels import libm
+
+        return 1.0 + drift * libm.sin(w * t)
+
     return {
-        "J0": J0_NOM * (1.0 + drift * sin(_W_J0 * t)),
-        "km": KM_NOM * (1.0 + drift * sin(_W_KM * t)),
-        "b0": B0_NOM * (1.0 + drift * sin(_W_B0 * t)),
-        "Ra": RA_NOM * (1.0 + drift * sin(_W_RA * t)),
-        "ke": KE_NOM * (1.0 + drift * sin(_W_KE * t)),
-        "La": LA_NOM * (1.0 + drift * sin(_W_LA * t)),
+        "J0": J0_NOM * factor(_W_J0),
+        "km": KM_NOM * factor(_W_KM),
+        "b0": B0_NOM * factor(_W_B0),
+        "Ra": RA_NOM * factor(_W_RA),
+        "ke": KE_NOM * factor(_W_KE),
+        "La": LA_NOM * factor(_W_LA),
         "tauL": np.where((t >= load_window[0]) & (t <= load_window[1]), load, 0.0),
     }
 
@@ -70,14 +76,8 @@ def true_parameters(t: np.ndarray | float, drift: float = DRIFT, load: float = T
 
 
 def nominal_parameters() -> np.ndarray:
-    """p with every drift at zero and no load (Table 1's nominal values), shape (6,).
-
-    The same floats as ``true_parameters(0.0, drift=0.0, load=0.0)``: a zero drift makes each
-    factor 1 + 0 * sin(.) exactly 1. Without the sines it needs no ``kernels.libm`` (numba's start,
-    ~1 s of CPU), so registering the DC plant of the generic family costs nothing."""
-    one = np.float64(1.0)
-    return to_p({"J0": J0_NOM * one, "km": KM_NOM * one, "b0": B0_NOM * one, "Ra": RA_NOM * one,
-                 "ke": KE_NOM * one, "La": LA_NOM * one, "tauL": np.float64(0.0)})
+    """p with every drift at zero and no load, shape (6,)."""
+    return true_parameters(0.0, drift=0.0, load=0.0)
 
 
 def rhs(t: float, x: np.ndarray, u: np.ndarray | float, params: np.ndarray) -> np.ndarray:
