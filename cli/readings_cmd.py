@@ -16,7 +16,6 @@ from motorde.core.errors import UserError
 from motorde_cli.errors import print_error
 
 err = Console(stderr=True)
-PHASES = ("screening", "followup", "fit")
 
 
 def _say(msg: str) -> None:
@@ -39,13 +38,12 @@ def readings(
 
     Every run is cached by its run key: after Ctrl-C, the same command resumes."""
     from motorde.runner.runner import BatchInterrupted
+    from motorde.study.pipeline import PHASES, plan_lines, run_study
 
     if until not in PHASES:
         print_error(err, f"--until: {until!r} is not valid; allowed: {', '.join(PHASES)}")
         raise typer.Exit(2)
     if plan:
-        from motorde.study.pipeline import plan_lines
-
         try:
             lines = plan_lines(study)
         except UserError as exc:
@@ -66,8 +64,6 @@ def readings(
 
         previous = signal.signal(signal.SIGTERM, _terminate)
         try:
-            from motorde.study.pipeline import run_study
-
             written = run_study(study, jobs=jobs, backend=backend, scheduler=scheduler, until=until,
                                 default_results=default_results, progress=progress,
                                 say=(lambda m: None) if quiet else _say)

@@ -24,6 +24,18 @@ from typing import Callable, Optional
 
 import pandas as pd
 
+from motorde.analysis.report import build_report
+from motorde.core.errors import UserError
+from motorde.runner.config import flatten
+from motorde.runner.runner import run_points
+from motorde.study import design as exr
+from motorde.study import effects as eff_mod
+from motorde.study import scoring as ana
+from motorde.study import sections
+from motorde.study.study_file import load_study
+
+PHASES = ("screening", "followup", "fit")  # run_study's ``until``: the last phase it runs
+
 
 def design_rows(study, points, scores: dict[str, dict]) -> pd.DataFrame:
     rows = []
@@ -36,21 +48,14 @@ def design_rows(study, points, scores: dict[str, dict]) -> pd.DataFrame:
 
 
 def score_points(study, points, cvt_cache: dict | None = None) -> dict[str, dict]:
-    from motorde.study.design import point_dir
-    from motorde.study.scoring import score_point
-
-    return {p.id: score_point(point_dir(study, p), seeds=p.seeds, cvt_cache=cvt_cache) for p in points}
+    return {p.id: ana.score_point(exr.point_dir(study, p), seeds=p.seeds, cvt_cache=cvt_cache) for p in points}
 
 
 def plan_lines(study_path: Path) -> list[str]:
     """What ``motorde readings --plan`` prints: the protocol's hash and blocks (fitted or
     exploratory), then the runs of each phase per experiment. Raises UserError on a bad study file."""
-    from motorde.study import design as exr
-    from motorde.study.effects import check_protocol
-    from motorde.study.study_file import load_study
-
     study = load_study(study_path)
-    fitted = check_protocol(study)
+    fitted = eff_mod.check_protocol(study)
     counts = exr.plan_counts(study)
     lines = [f"protocol {study.protocol_hash}: blocks " + ", ".join(
         f"{b} ({len(n)} factor{'s' * (len(n) > 1)}, {'fitted' if b in fitted else 'exploratory'})"
@@ -65,12 +70,8 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
               progress: Callable[[int, int, str], None] | None = None, say: Callable[[str], None] = print) -> dict:
     """The whole study (see the module docstring); returns the paths written. Raises UserError on
     bad input, BatchInterrupted on Ctrl-C (finished runs are kept: run again to resume)."""
-    from motorde.study import design as exr
-    from motorde.study import effects as eff_mod
-    from motorde.study import scoring as ana
-    from motorde.study import sections
-    from motorde.study.study_file import load_study
-
+    if until not in PHASES:
+        raise UserError(f"until: {until!r} is not valid; allowed: {', '.join(PHASES)}")
     study = load_study(study_path)
     fitted = eff_mod.check_protocol(study)
     exec_cfg = exr.execution(study, jobs, backend, scheduler)
@@ -141,14 +142,9 @@ def run_study(study_path: Path, *, jobs: Optional[int] = None, backend: Optional
     written["reading"] = exr.write_overlay(study, values, about)
     say(f"fit: point {best['point']} (fit loss {float(best['fit_loss']):.4g}) -> {study.fit_reading}; "
         f"running it at {study.fit_seeds} seeds into {study.fit_out}")
-    from motorde.runner.config import flatten
-    from motorde.runner.runner import run_points
-
     rep = run_points({**exec_cfg, "experiment": "paper_fit", "out": str(study.fit_out)},
                      exr.fit_configs(study, flatten(values)), progress=progress)
     say(f"fit: {rep.executed} run(s) executed, {rep.skipped} cached ({rep.wall_seconds:.1f} s)")
-    from motorde.analysis.report import build_report
-
     # the fitted reading's own report, with the study's sections (claim robustness, fitted vs default)
     has_default = sections.has_dc_runs(Path(default_results))
     res = build_report(study.fit_out, study.fit_report,
